@@ -8,6 +8,7 @@
 //!
 //! Outputs therefore describe the system at time `t`; state advances after.
 
+use crate::kernel::Lowered;
 use crate::params::{ParamError, Params};
 use crate::port::{InputPort, OutputPort};
 use crate::signals::{Inputs, Outputs};
@@ -51,6 +52,16 @@ pub trait Block: Send {
     /// current. The default does nothing (a stateless block).
     fn update(&mut self, tick: &Tick, u: &Inputs) {
         let _ = (tick, u);
+    }
+
+    /// This block's arithmetic as straight-line code, for the compiled
+    /// schedule ([`crate::kernel`]); `None` (the default) keeps the block
+    /// called through `output` and `update`. Called at build time only. The
+    /// code must compute bit for bit what `output` and `update` compute from
+    /// the block's state at build time (it is not called again later), with
+    /// the same operations in the same order.
+    fn lower(&self) -> Option<Lowered> {
+        None
     }
 }
 

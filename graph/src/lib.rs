@@ -14,6 +14,7 @@ pub mod block;
 pub mod diagram;
 pub mod dot;
 pub mod harness;
+pub mod kernel;
 pub mod params;
 pub mod port;
 pub mod record;

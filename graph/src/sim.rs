@@ -4,9 +4,12 @@
 //! block's inputs into its own preallocated buffer, calls `output` in schedule
 //! order, checks that every signal is finite, hands the buffer to the
 //! recorder, then calls every `update`. Nothing is allocated per tick.
+//! Runs of blocks that lower to straight-line code are fused and run as
+//! native code ([`crate::kernel`]); [`Simulation::interpreted`] turns that off.
 
 use crate::block::{Block, Tick};
 use crate::diagram::Diagram;
+use crate::kernel::{Plan, Step};
 use crate::port::PortType;
 use crate::record::{ChannelSpec, RecordError, RecordMeta, RecordStats, Recorder};
 use crate::signals::{Inputs, Outputs};
@@ -76,6 +79,11 @@ pub struct Simulation {
     tick: u64,
     ticks_total: u64,
     recorder: Option<Recorder>,
+    plan: Plan,
+    /// The signal buffer at tick 0, to replay a fused run that failed.
+    initial_signals: Vec<f64>,
+    /// The error of a failed tick: every later `step` returns it again.
+    failed: Option<RunError>,
 }
 
 fn offsets(types: impl Iterator<Item = PortType>) -> Vec<usize> {
@@ -87,8 +95,26 @@ fn offsets(types: impl Iterator<Item = PortType>) -> Vec<usize> {
 }
 
 impl Simulation {
-    /// Lays out the signal buffer and the per-block input buffers.
+    /// Lays out the signal buffer and the per-block input buffers, and fuses
+    /// runs of lowered blocks into native code.
     pub fn new(diagram: Diagram) -> Self {
+        let mut sim = Self::interpreted(diagram);
+        let d = &sim.diagram;
+        let output_slot: Vec<Vec<usize>> =
+            (0..d.blocks.len()).map(|b| sim.out_off[b].iter().map(|o| sim.out_range[b].start + o).collect()).collect();
+        let mut input_slot: Vec<Vec<usize>> = d.blocks.iter().map(|b| vec![0; b.inputs.len()]).collect();
+        for w in &d.wires {
+            input_slot[w.to.0][w.to.1] = output_slot[w.from.0][w.from.1];
+        }
+        sim.plan = Plan::fused(d, &input_slot, &output_slot);
+        sim.initial_signals = sim.signals.clone();
+        sim
+    }
+
+    /// Like [`Self::new`], but every block runs through its `output` and
+    /// `update` (no fused native code): the reference the fused run is
+    /// checked against.
+    pub fn interpreted(diagram: Diagram) -> Self {
         let n = diagram.blocks.len();
         let mut out_range = Vec::with_capacity(n);
         let mut out_off = Vec::with_capacity(n);
@@ -148,6 +174,7 @@ impl Simulation {
         }
         let dt = 1.0 / diagram.rate_hz;
         let ticks_total = (diagram.duration_s * diagram.rate_hz).round() as u64;
+        let plan = Plan::interpreted(&diagram);
         Self {
             diagram,
             signals,
@@ -163,6 +190,9 @@ impl Simulation {
             tick: 0,
             ticks_total,
             recorder: None,
+            plan,
+            initial_signals: Vec::new(),
+            failed: None,
         }
     }
 
@@ -227,6 +257,11 @@ impl Simulation {
         self.tick >= self.ticks_total
     }
 
+    /// How many blocks run as fused native code (the others are called through `output`/`update`).
+    pub fn fused_blocks(&self) -> usize {
+        self.diagram.blocks.len() - self.plan.interpreted.len()
+    }
+
     /// The flat signal buffer (every output's value at the last tick).
     pub fn signals(&self) -> &[f64] {
         &self.signals
@@ -246,22 +281,40 @@ impl Simulation {
         Some(&self.signals[self.signal_range(bi, pi)])
     }
 
-    /// One tick: outputs in schedule order, finiteness check, recording, updates.
+    /// One tick: outputs in schedule order, finiteness check, recording,
+    /// updates. After an error the simulation stays at the failed tick and
+    /// returns the same error again.
     pub fn step(&mut self) -> Result<(), RunError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
         let tick = Tick::new(self.tick, self.dt);
-        for &b in &self.diagram.order {
+        let mut bad = false;
+        for i in 0..self.plan.steps.len() {
+            let b = match self.plan.steps[i] {
+                Step::Block(b) => b,
+                Step::Group(g) => {
+                    bad |= self.plan.output(g, &mut self.signals);
+                    continue;
+                }
+            };
             gather(&self.signals, &mut self.inputs, &self.copies[self.feed[b].clone()]);
             let u = Inputs::new(&self.inputs[self.in_range[b].clone()], &self.in_off[b]);
             let mut y = Outputs::new(&mut self.signals[self.out_range[b].clone()], &self.out_off[b]);
             self.diagram.blocks[b].block.output(&tick, &u, &mut y);
         }
-        if !self.signals.iter().all(|v| v.is_finite()) {
-            return Err(self.non_finite(&tick));
+        // Fused groups check their own outputs; the other blocks' are scanned here.
+        bad |= self.plan.interpreted.iter().any(|&b| !all_finite(&self.signals[self.out_range[b].clone()]));
+        if bad {
+            let e = self.non_finite(&tick);
+            self.failed = Some(e.clone());
+            return Err(e);
         }
         if let Some(rec) = self.recorder.as_mut() {
             rec.record(self.tick, &self.signals);
         }
-        for b in 0..self.diagram.blocks.len() {
+        self.plan.update(&mut self.signals);
+        for &b in &self.plan.interpreted {
             gather(&self.signals, &mut self.inputs, &self.copies[self.state[b].clone()]);
             let u = Inputs::new(&self.inputs[self.in_range[b].clone()], &self.in_off[b]);
             let block: &mut dyn Block = self.diagram.blocks[b].block.as_mut();
@@ -274,10 +327,32 @@ impl Simulation {
     /// Runs up to `n` ticks (fewer if the duration ends first).
     pub fn run_ticks(&mut self, n: u64) -> Result<(), RunError> {
         let end = (self.tick + n).min(self.ticks_total);
+        // A diagram that is one fused group, unrecorded: no signal is read
+        // between its ticks, so all but the last run without storing them. If
+        // one fails, the run is replayed from tick 0 with every signal stored
+        // (it is deterministic), and `step` reports the failing tick.
+        while self.failed.is_none() && self.recorder.is_none() && self.tick + 1 < end {
+            match self.plan.lean_tick(&mut self.signals) {
+                Some(false) => self.tick += 1,
+                Some(true) => {
+                    self.replay_to(self.tick);
+                    break;
+                }
+                None => break,
+            }
+        }
         while self.tick < end {
             self.step()?;
         }
         Ok(())
+    }
+
+    /// Resets a fully fused diagram to tick 0 and runs it to tick `to`.
+    fn replay_to(&mut self, to: u64) {
+        self.signals.copy_from_slice(&self.initial_signals);
+        self.plan.reset();
+        self.tick = 0;
+        while self.tick < to && self.step().is_ok() {}
     }
 
     /// Runs to the end of the duration.
@@ -305,6 +380,13 @@ impl Simulation {
         }
         unreachable!("a non-finite value was found in the buffer but not in any port")
     }
+}
+
+/// True if no value is NaN or infinite; branch-free so it vectorizes.
+#[inline]
+fn all_finite(values: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    values.iter().fold(0u64, |acc, v| acc | u64::from(v.to_bits() & EXP == EXP)) == 0
 }
 
 #[inline]

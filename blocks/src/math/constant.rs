@@ -17,6 +17,7 @@
 //! Equation: `y = value`.
 
 use super::signal_type::{check_value, signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -128,6 +129,15 @@ impl Block for Constant {
 
     fn output(&mut self, _tick: &Tick, _u: &Inputs, y: &mut Outputs) {
         y.set_slice(0, &self.value);
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for (e, v) in self.value.iter().enumerate() {
+            let k = c.konst(*v);
+            c.output(0, e, k);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

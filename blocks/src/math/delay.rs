@@ -16,6 +16,7 @@
 //! Equation: `y[0] = initial`, `y[k] = u[k-1]`.
 
 use super::signal_type::{initial_value, signal_type, Family, ScalarOrList};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -84,6 +85,17 @@ impl Block for Delay {
 
     fn update(&mut self, _tick: &Tick, u: &Inputs) {
         self.core.update(u.slice(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let (mut output, mut update) = (Code::default(), Code::default());
+        for e in 0..self.core.x.len() {
+            let x = output.state(e);
+            output.output(0, e, x);
+            let u = update.input(0, e);
+            update.set_state(e, u);
+        }
+        Some(Lowered { state: self.core.x.clone(), output, update })
     }
 }
 

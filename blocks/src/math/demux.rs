@@ -12,6 +12,7 @@
 //! Equation: `y_i = u_i`.
 
 use super::signal_type::{signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -54,6 +55,15 @@ impl Block for Demux {
         for (i, ui) in u.slice(0).iter().enumerate() {
             y.set_f64(i, *ui);
         }
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for e in 0..self.ty.width() {
+            let u = c.input(0, e);
+            c.output(e, 0, u);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

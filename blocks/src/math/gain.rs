@@ -14,6 +14,7 @@
 //! Equation: `y_i = k_i u_i`.
 
 use super::signal_type::{signal_type, Family, ScalarOrList};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -65,6 +66,16 @@ impl Block for Gain {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         gain(&self.k, u.slice(0), y.slice_mut(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for (e, k) in self.k.iter().enumerate() {
+            let (k, u) = (c.konst(*k), c.input(0, e));
+            let y = c.mul(k, u);
+            c.output(0, e, y);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

@@ -16,6 +16,7 @@
 //!   `k+1` uses that tick's input (feedthrough). Exact for a ramp input.
 
 use super::signal_type::{signal_type, Family, ScalarOrList};
+use pa_graph_engine::kernel::{Code, Lowered, V};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -79,6 +80,48 @@ impl Integrator {
         }
         self.started = true;
     }
+
+    /// The same two phases as straight-line code at tick period `dt`. State
+    /// slots: `y` (n), then `u_prev` (n), then `started` (1 or 0).
+    pub fn lower(&self, dt: f64) -> Lowered {
+        let n = self.y.len();
+        let started = if self.started { 1.0 } else { 0.0 };
+        let state = [&self.y[..], &self.u_prev[..], &[started]].concat();
+        let (mut output, mut update) = (Code::default(), Code::default());
+        // `y + 0.5 dt (u_prev + u)` if started, else `y` (the trapezoid of eq. above).
+        let trapezoid = |c: &mut Code, e: usize| -> V {
+            let (y, up, u, h) = (c.state(e), c.state(n + e), c.input(0, e), c.konst(0.5 * dt));
+            let s = c.add(up, u);
+            let area = c.mul(h, s);
+            let stepped = c.add(y, area);
+            let (half, flag) = (c.konst(0.5), c.state(2 * n));
+            c.select_lt(half, flag, stepped, y)
+        };
+        for e in 0..n {
+            let y = match self.method {
+                Method::Euler => output.state(e),
+                Method::Trapezoidal => trapezoid(&mut output, e),
+            };
+            output.output(0, e, y);
+            match self.method {
+                Method::Euler => {
+                    let (y, k, u) = (update.state(e), update.konst(dt), update.input(0, e));
+                    let area = update.mul(k, u);
+                    let next = update.add(y, area);
+                    update.set_state(e, next);
+                }
+                Method::Trapezoidal => {
+                    let next = trapezoid(&mut update, e);
+                    update.set_state(e, next);
+                    let u = update.input(0, e);
+                    update.set_state(n + e, u);
+                }
+            }
+        }
+        let one = update.konst(1.0);
+        update.set_state(2 * n, one);
+        Lowered { state, output, update }
+    }
 }
 
 params! {
@@ -99,6 +142,7 @@ params! {
 pub struct IntegratorBlock {
     core: Integrator,
     ty: PortType,
+    dt: f64,
 }
 
 impl BlockKind for IntegratorBlock {
@@ -106,7 +150,7 @@ impl BlockKind for IntegratorBlock {
     const SUMMARY: &'static str = "y = initial + integral of u (forward Euler or trapezoidal)";
     type Params = IntegratorParams;
 
-    fn build(p: IntegratorParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
+    fn build(p: IntegratorParams, ctx: &BuildCtx) -> Result<Self, ParamError> {
         let method = match p.method.as_str() {
             "euler" => Method::Euler,
             "trapezoidal" => Method::Trapezoidal,
@@ -114,7 +158,7 @@ impl BlockKind for IntegratorBlock {
         };
         let ty = signal_type(&p.r#type, p.width, Family::Real)?;
         let y0 = p.initial.finite("initial", ty.width())?;
-        Ok(Self { core: Integrator::new(method, y0), ty })
+        Ok(Self { core: Integrator::new(method, y0), ty, dt: ctx.dt })
     }
 }
 
@@ -136,6 +180,10 @@ impl Block for IntegratorBlock {
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
         self.core.update(u.slice(0), tick.dt);
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        Some(self.core.lower(self.dt))
     }
 }
 

@@ -18,6 +18,7 @@
 //! `a = 1 - e^{-dt/tau}`, `x[0] = initial`.
 
 use super::signal_type::{signal_type, Family, ScalarOrList};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -93,6 +94,20 @@ impl Block for LowpassBlock {
 
     fn update(&mut self, _tick: &Tick, u: &Inputs) {
         self.core.update(u.slice(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let (mut output, mut update) = (Code::default(), Code::default());
+        for (e, a) in self.core.a.iter().enumerate() {
+            let x = output.state(e);
+            output.output(0, e, x);
+            let (x, a, u) = (update.state(e), update.konst(*a), update.input(0, e));
+            let d = update.sub(u, x);
+            let step = update.mul(a, d);
+            let next = update.add(x, step);
+            update.set_state(e, next);
+        }
+        Some(Lowered { state: self.core.x.clone(), output, update })
     }
 }
 

@@ -13,6 +13,7 @@
 //! Equation: `y_i = u_i`.
 
 use super::signal_type::{signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -60,6 +61,15 @@ impl Block for Mux {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         mux((0..self.ty.width()).map(|i| u.f64(i)), y.slice_mut(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for e in 0..self.ty.width() {
+            let u = c.input(e, 0);
+            c.output(0, e, u);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

@@ -11,6 +11,7 @@
 //! Equation: `y = sqrt(sum_i u_i^2)`.
 
 use super::signal_type::{signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -56,6 +57,24 @@ impl Block for Norm {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         y.set_f64(0, norm(u.slice(0)));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        // The core's sum starts from -0.0 (or 0.0): adding either to the first
+        // square (never -0.0) changes nothing, so the code starts from it.
+        let mut c = Code::default();
+        let mut acc = None;
+        for e in 0..self.ty.width() {
+            let u = c.input(0, e);
+            let sq = c.mul(u, u);
+            acc = Some(match acc {
+                None => sq,
+                Some(a) => c.add(a, sq),
+            });
+        }
+        let y = c.sqrt(acc?);
+        c.output(0, 0, y);
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

@@ -11,16 +11,16 @@
 //! Equation: `y_i = prod_j u_{j,i}` (a Hadamard product, not a dot or cross product).
 
 use super::signal_type::{signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
 
 /// The pure core: `y_i = prod_j u_{j,i}` (`y` = 1 with no inputs).
 pub fn product<'a>(inputs: impl Iterator<Item = &'a [f64]>, y: &mut [f64]) {
-    y.fill(1.0);
-    for u in inputs {
+    for (j, u) in inputs.enumerate() {
         for (yi, ui) in y.iter_mut().zip(u) {
-            *yi *= ui;
+            *yi = if j == 0 { *ui } else { *yi * ui };
         }
     }
 }
@@ -65,6 +65,19 @@ impl Block for Product {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         product((0..self.n).map(|j| u.slice(j)), y.slice_mut(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for e in 0..self.ty.width() {
+            let mut acc = c.input(0, e);
+            for j in 1..self.n {
+                let u = c.input(j, e);
+                acc = c.mul(acc, u);
+            }
+            c.output(0, e, acc);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

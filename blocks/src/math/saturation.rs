@@ -12,6 +12,7 @@
 //! Equation: `y_i = min(max(u_i, lower_i), upper_i)` (a NaN input stays NaN).
 
 use super::signal_type::{signal_type, Family, ScalarOrList};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -74,6 +75,18 @@ impl Block for Saturation {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         saturate(&self.lower, &self.upper, u.slice(0), y.slice_mut(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        // f64::clamp: `if u < lower { lower }`, then `if u > upper { upper }`.
+        let mut c = Code::default();
+        for (e, (lo, hi)) in self.lower.iter().zip(&self.upper).enumerate() {
+            let (u, lo, hi) = (c.input(0, e), c.konst(*lo), c.konst(*hi));
+            let above_lower = c.select_lt(u, lo, lo, u);
+            let y = c.select_lt(hi, above_lower, hi, above_lower);
+            c.output(0, e, y);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

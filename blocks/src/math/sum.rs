@@ -12,16 +12,23 @@
 //! Equation: `y = sum_j s_j u_j`, `s_j = +1` or `-1`.
 
 use super::signal_type::{signal_type, Family};
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
 
 /// The pure core: `y = sum_j signs_j u_j`, element-wise.
+/// The first term is taken as is (negated for `-`), then each next one is
+/// added or subtracted, in input order.
 pub fn signed_sum<'a>(signs: &[f64], inputs: impl Iterator<Item = &'a [f64]>, y: &mut [f64]) {
-    y.fill(0.0);
-    for (s, u) in signs.iter().zip(inputs) {
+    for (j, (s, u)) in signs.iter().zip(inputs).enumerate() {
         for (yi, ui) in y.iter_mut().zip(u) {
-            *yi += s * ui;
+            *yi = match (j == 0, *s > 0.0) {
+                (true, true) => *ui,
+                (true, false) => -ui,
+                (false, true) => *yi + ui,
+                (false, false) => *yi - ui,
+            };
         }
     }
 }
@@ -80,6 +87,24 @@ impl Block for Sum {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         signed_sum(&self.signs, (0..self.signs.len()).map(|j| u.slice(j)), y.slice_mut(0));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        let mut c = Code::default();
+        for e in 0..self.ty.width() {
+            let mut acc = None;
+            for (j, s) in self.signs.iter().enumerate() {
+                let u = c.input(j, e);
+                acc = Some(match (acc, *s > 0.0) {
+                    (None, true) => u,
+                    (None, false) => c.neg(u),
+                    (Some(a), true) => c.add(a, u),
+                    (Some(a), false) => c.sub(a, u),
+                });
+            }
+            c.output(0, e, acc?);
+        }
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 
