@@ -5,10 +5,16 @@
 //! overhead per tick. A third run calls the blocks' own pure cores
 //! (`signed_sum`, `gain`, `UnitDelay`) by hand in the same order: the ratio
 //! of the diagram to it is the cost of the engine's wiring and dispatch alone.
+//!
+//! The diagram runs three ways: `run` (the chain is fused whole into native
+//! code and, unrecorded, stores its signals on the last tick only), `step`
+//! one tick at a time (every signal stored each tick, as when recording or
+//! when other blocks read them), and `Simulation::interpreted` (every block
+//! called through its trait: the engine before the compiled schedule).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pa_graph_engine::diagram::load_str;
-use pa_graph_engine::Simulation;
+use pa_graph_engine::{Diagram, Simulation};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -33,11 +39,21 @@ fn diagram_yaml() -> String {
     s
 }
 
-fn engine() -> Simulation {
+fn diagram() -> Diagram {
     let d = load_str(&diagram_yaml(), "chain.yaml", Path::new("."), &pa_graph_blocks::registry(), &[])
         .expect("valid chain");
     assert_eq!(d.blocks.len(), 3 * UNITS + 1);
-    Simulation::new(d)
+    d
+}
+
+fn engine() -> Simulation {
+    let sim = Simulation::new(diagram());
+    assert_eq!(sim.fused_blocks(), 3 * UNITS + 1, "the chain is fused whole");
+    sim
+}
+
+fn interpreted() -> Simulation {
+    Simulation::interpreted(diagram())
 }
 
 /// The same arithmetic by hand: returns the last unit's output.
@@ -78,11 +94,15 @@ fn by_cores(ticks: u64, src: f64) -> f64 {
 
 fn bench(c: &mut Criterion) {
     // Both compute the same thing: check it once.
+    let last_g = format!("g{}.y", UNITS - 1);
     let mut sim = engine();
     sim.run().unwrap();
-    let last = sim.value(&format!("g{}.y", UNITS - 1)).unwrap()[0];
+    let last = sim.value(&last_g).unwrap()[0];
     assert_eq!(last, by_hand(TICKS, 1.0), "engine and hand-written chain agree");
     assert_eq!(last, by_cores(TICKS, 1.0), "engine and hand-called cores agree");
+    let mut slow = interpreted();
+    slow.run().unwrap();
+    assert_eq!(slow.value(&last_g).unwrap()[0], last, "fused and interpreted agree");
 
     let mut g = c.benchmark_group("engine_overhead");
     g.bench_function("hand_written_10k_ticks", |b| b.iter(|| black_box(by_hand(black_box(TICKS), black_box(1.0)))));
@@ -92,6 +112,28 @@ fn bench(c: &mut Criterion) {
     g.bench_function("diagram_100_blocks_10k_ticks", |b| {
         b.iter_batched(
             engine,
+            |mut sim| {
+                sim.run().unwrap();
+                black_box(sim.signals()[0])
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    g.bench_function("diagram_100_blocks_step_by_step_10k_ticks", |b| {
+        b.iter_batched(
+            engine,
+            |mut sim| {
+                for _ in 0..TICKS {
+                    sim.step().unwrap();
+                }
+                black_box(sim.signals()[0])
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    g.bench_function("diagram_100_blocks_interpreted_10k_ticks", |b| {
+        b.iter_batched(
+            interpreted,
             |mut sim| {
                 sim.run().unwrap();
                 black_box(sim.signals()[0])

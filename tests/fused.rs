@@ -38,6 +38,8 @@ blocks:
   fb: {kind: sum, params: {signs: "+-"}, inputs: {u0: split.y2, u1: fbd.y}}
   fbd: {kind: delay, inputs: {u: fb.y}}
   deriv: {kind: derivative, params: {type: vec3}, inputs: {u: del.y}}
+  switch: {kind: step, params: {at: 1.5, before: -1, after: 2}}
+  switched: {kind: product, inputs: {u0: switch.y, u1: n.y}}
   g2: {kind: gain, params: {k: 0.5, type: vec3}, inputs: {u: deriv.y}}
 "#;
 
@@ -65,7 +67,7 @@ fn every_lowered_kind_matches_its_blocks_bit_for_bit() {
     let fused = Simulation::new(load(EVERY_LOWERED_KIND));
     let n = lockstep("every_lowered_kind", fused, Simulation::interpreted(load(EVERY_LOWERED_KIND)), 3000);
     // All but the two sines and the derivative.
-    assert_eq!(n, 20 - 3);
+    assert_eq!(n, 22 - 3);
 }
 
 #[test]
@@ -89,7 +91,8 @@ fn every_diagram_of_the_project_runs_the_same_fused() {
 /// the `engine_overhead` bench, fused whole, so `run` takes the path that
 /// stores signals only on the last tick.
 fn chain(units: usize, k: f64) -> String {
-    let mut s = "name: chain\nrate: 1000\nduration: 2\nblocks:\n  src: {kind: constant, params: {value: 1.0}}\n".to_string();
+    let mut s =
+        "name: chain\nrate: 1000\nduration: 2\nblocks:\n  src: {kind: constant, params: {value: 1.0}}\n".to_string();
     let mut prev = "src.y".to_string();
     for i in 0..units {
         s += &format!("  s{i}: {{kind: sum, inputs: {{u0: {prev}, u1: d{i}.y}}}}\n");
@@ -139,4 +142,17 @@ fn an_overflow_in_fused_code_is_reported_like_in_the_blocks() {
     let interpreted = failure(&mut Simulation::interpreted(load(&mixed)));
     assert_eq!(fused, interpreted);
     assert_eq!(fused.block, "gain", "{fused}");
+}
+
+#[test]
+fn check_shows_which_blocks_run_as_native_code() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pa-graph"))
+        .args(["check", common::repo("diagrams/examples/learn_from_signal.yaml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("native code: 4 of 12 blocks, in 2 fused group(s)"), "{text}");
+    assert!(text.contains("p (sum)  [fused group 1]"), "{text}");
+    assert!(text.contains("oscillators (afo_bank)\n"), "{text}");
 }

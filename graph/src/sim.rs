@@ -262,6 +262,12 @@ impl Simulation {
         self.diagram.blocks.len() - self.plan.interpreted.len()
     }
 
+    /// The fused group block `block` runs in (numbered from 0 in schedule
+    /// order), or `None` if it is called through `output`/`update`.
+    pub fn fused_group(&self, block: usize) -> Option<usize> {
+        self.plan.group_of.get(block).copied().flatten()
+    }
+
     /// The flat signal buffer (every output's value at the last tick).
     pub fn signals(&self) -> &[f64] {
         &self.signals
@@ -294,7 +300,7 @@ impl Simulation {
             let b = match self.plan.steps[i] {
                 Step::Block(b) => b,
                 Step::Group(g) => {
-                    bad |= self.plan.output(g, &mut self.signals);
+                    bad |= self.plan.output(g, &mut self.signals, tick.t);
                     continue;
                 }
             };
@@ -313,7 +319,7 @@ impl Simulation {
         if let Some(rec) = self.recorder.as_mut() {
             rec.record(self.tick, &self.signals);
         }
-        self.plan.update(&mut self.signals);
+        self.plan.update(&mut self.signals, tick.t);
         for &b in &self.plan.interpreted {
             gather(&self.signals, &mut self.inputs, &self.copies[self.state[b].clone()]);
             let u = Inputs::new(&self.inputs[self.in_range[b].clone()], &self.in_off[b]);
@@ -332,7 +338,7 @@ impl Simulation {
         // one fails, the run is replayed from tick 0 with every signal stored
         // (it is deterministic), and `step` reports the failing tick.
         while self.failed.is_none() && self.recorder.is_none() && self.tick + 1 < end {
-            match self.plan.lean_tick(&mut self.signals) {
+            match self.plan.lean_tick(&mut self.signals, Tick::new(self.tick, self.dt).t) {
                 Some(false) => self.tick += 1,
                 Some(true) => {
                     self.replay_to(self.tick);

@@ -1,10 +1,13 @@
 //! `pa-graph check FILE`: validate and print the schedule.
 
+use pa_graph_engine::Simulation;
 use std::path::Path;
 
-/// Checks the diagram and prints its schedule, one block per line.
+/// Checks the diagram and prints its schedule, one block per line, with the
+/// fused group (native code) each block runs in, if any.
 pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
-    let d = super::load(file, set)?;
+    let sim = Simulation::new(super::load(file, set)?);
+    let d = sim.diagram();
     println!(
         "{}: ok ({} blocks, {} wires, {} Hz, {} s)",
         d.file,
@@ -13,9 +16,12 @@ pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
         d.rate_hz,
         d.duration_s
     );
+    let groups = (0..d.blocks.len()).filter_map(|b| sim.fused_group(b)).max().map_or(0, |g| g + 1);
+    println!("native code: {} of {} blocks, in {groups} fused group(s)", sim.fused_blocks(), d.blocks.len());
     println!("schedule:");
     for (k, &b) in d.order.iter().enumerate() {
-        println!("  {:>3}. {} ({})", k + 1, d.blocks[b].name, d.blocks[b].kind);
+        let fused = sim.fused_group(b).map(|g| format!("  [fused group {}]", g + 1)).unwrap_or_default();
+        println!("  {:>3}. {} ({}){fused}", k + 1, d.blocks[b].name, d.blocks[b].kind);
     }
     Ok(())
 }

@@ -11,6 +11,7 @@
 //! counts as reached, so that `at: 0.3` at 100 Hz switches at tick 30 whatever
 //! the rounding of `30 * 0.01`.
 
+use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -39,6 +40,7 @@ params! {
 /// `step` block (see the module doc).
 pub struct Step {
     p: StepParams,
+    dt: f64,
 }
 
 impl BlockKind for Step {
@@ -46,11 +48,11 @@ impl BlockKind for Step {
     const SUMMARY: &'static str = "y = before for t < at, after for t >= at";
     type Params = StepParams;
 
-    fn build(p: StepParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
+    fn build(p: StepParams, ctx: &BuildCtx) -> Result<Self, ParamError> {
         check::finite("at", p.at)?;
         check::finite("before", p.before)?;
         check::finite("after", p.after)?;
-        Ok(Self { p })
+        Ok(Self { p, dt: ctx.dt })
     }
 }
 
@@ -65,6 +67,16 @@ impl Block for Step {
 
     fn output(&mut self, tick: &Tick, _u: &Inputs, y: &mut Outputs) {
         y.set_f64(0, step(self.p.at, self.p.before, self.p.after, tick.t, tick.dt));
+    }
+
+    fn lower(&self) -> Option<Lowered> {
+        // `t >= at - 1e-9 dt` is `!(t < at - 1e-9 dt)`: t is never NaN.
+        let mut c = Code::default();
+        let (t, switch) = (c.time(), c.konst(self.p.at - 1e-9 * self.dt));
+        let (before, after) = (c.konst(self.p.before), c.konst(self.p.after));
+        let y = c.select_lt(t, switch, before, after);
+        c.output(0, 0, y);
+        Some(Lowered { output: c, ..Default::default() })
     }
 }
 

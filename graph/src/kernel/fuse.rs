@@ -14,6 +14,8 @@ pub(crate) enum Inst {
     /// Reads state slot `.0`.
     LoadState(usize),
     Const(f64),
+    /// The tick's simulated time.
+    Time,
     Add(u32, u32),
     Sub(u32, u32),
     Mul(u32, u32),
@@ -187,6 +189,7 @@ fn append(prog: &mut Vec<Inst>, ops: &[Op], m: &Member, mut written: Option<&mut
             }
             Op::State(e) => Inst::LoadState(m.state_base + e),
             Op::Const(c) => Inst::Const(c),
+            Op::Time => Inst::Time,
             Op::Add(a, b) => Inst::Add(val(a), val(b)),
             Op::Sub(a, b) => Inst::Sub(val(a), val(b)),
             Op::Mul(a, b) => Inst::Mul(val(a), val(b)),

@@ -32,6 +32,8 @@ pub enum Op {
     State(usize),
     /// A constant (value).
     Const(f64),
+    /// Simulated time at the start of the tick, `Tick::t` (s) (value).
+    Time,
     /// `a + b` (value).
     Add(V, V),
     /// `a - b` (value).
@@ -77,7 +79,7 @@ impl Op {
     /// The values this op reads.
     pub fn operands(&self) -> impl Iterator<Item = V> {
         let (a, b, c, d) = match *self {
-            Op::Input { .. } | Op::State(_) | Op::Const(_) => (None, None, None, None),
+            Op::Input { .. } | Op::State(_) | Op::Const(_) | Op::Time => (None, None, None, None),
             Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) => (Some(a), Some(b), None, None),
             Op::Neg(a) | Op::Sqrt(a) | Op::Output { v: a, .. } | Op::SetState { v: a, .. } => {
                 (Some(a), None, None, None)
@@ -123,6 +125,11 @@ impl Code {
     /// A constant.
     pub fn konst(&mut self, c: f64) -> V {
         self.push(Op::Const(c))
+    }
+
+    /// The tick's simulated time (s).
+    pub fn time(&mut self) -> V {
+        self.push(Op::Time)
     }
 
     /// `a + b`.

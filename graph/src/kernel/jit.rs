@@ -1,6 +1,6 @@
 //! Native code for fused groups, by Cranelift. Each group gets an output
-//! function `fn(signals: *mut f64, state: *mut f64) -> u32` (non-zero if an
-//! output is not finite), with its update phase either inside it (after the
+//! function `fn(signals: *mut f64, state: *mut f64, t: f64) -> u32`
+//! (non-zero if an output is not finite), with its update phase either inside it (after the
 //! finiteness test, skipped on failure) or in a function of its own. Every
 //! value stays in a register between the blocks of the group.
 
@@ -15,9 +15,9 @@ use std::collections::HashSet;
 
 /// A compiled output phase: writes the group's outputs to the signal buffer
 /// and returns non-zero if any of them is not finite.
-pub(crate) type OutputFn = unsafe extern "C" fn(signals: *mut f64, state: *mut f64) -> u32;
+pub(crate) type OutputFn = unsafe extern "C" fn(signals: *mut f64, state: *mut f64, t: f64) -> u32;
 /// A compiled update phase: reads the signal buffer, writes the state buffer.
-pub(crate) type UpdateFn = unsafe extern "C" fn(signals: *mut f64, state: *mut f64);
+pub(crate) type UpdateFn = unsafe extern "C" fn(signals: *mut f64, state: *mut f64, t: f64);
 
 /// The functions of one group.
 #[derive(Clone, Copy)]
@@ -76,26 +76,31 @@ pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
     let mut update_sig = module.make_signature();
     update_sig.params.push(AbiParam::new(ptr));
     update_sig.params.push(AbiParam::new(ptr));
+    update_sig.params.push(AbiParam::new(types::F64));
     let mut output_sig = update_sig.clone();
     output_sig.returns.push(AbiParam::new(types::I32));
     let mut ctx = module.make_context();
     let mut fctx = FunctionBuilderContext::new();
-    let mut define = |module: &mut JITModule, name: String, sig: &_, body: &dyn Fn(FunctionBuilder, TargetFrontendConfig)| {
-        let id = module.declare_function(&name, Linkage::Local, sig).map_err(|e| e.to_string())?;
-        ctx.func.signature = Clone::clone(sig);
-        ctx.func.name = UserFuncName::user(0, id.as_u32());
-        body(FunctionBuilder::new(&mut ctx.func, &mut fctx), module.target_config());
-        module.define_function(id, &mut ctx).map_err(|e| format!("{e:?}"))?;
-        module.clear_context(&mut ctx);
-        Ok::<FuncId, String>(id)
-    };
+    let mut define =
+        |module: &mut JITModule, name: String, sig: &_, body: &dyn Fn(FunctionBuilder, TargetFrontendConfig)| {
+            let id = module.declare_function(&name, Linkage::Local, sig).map_err(|e| e.to_string())?;
+            ctx.func.signature = Clone::clone(sig);
+            ctx.func.name = UserFuncName::user(0, id.as_u32());
+            body(FunctionBuilder::new(&mut ctx.func, &mut fctx), module.target_config());
+            module.define_function(id, &mut ctx).map_err(|e| format!("{e:?}"))?;
+            module.clear_context(&mut ctx);
+            Ok::<FuncId, String>(id)
+        };
     let mut ids = Vec::with_capacity(groups.len());
     for (gi, g) in groups.iter().enumerate() {
-        let read_back: HashSet<usize> =
-            g.output.iter().chain(&g.update).filter_map(|i| if let Inst::Load(s) = *i { Some(s) } else { None }).collect();
-        let output = define(&mut module, format!("group{gi}_output"), &output_sig, &|b, t| {
-            emit_output(b, g, &|_| true, t)
-        })?;
+        let read_back: HashSet<usize> = g
+            .output
+            .iter()
+            .chain(&g.update)
+            .filter_map(|i| if let Inst::Load(s) = *i { Some(s) } else { None })
+            .collect();
+        let output =
+            define(&mut module, format!("group{gi}_output"), &output_sig, &|b, t| emit_output(b, g, &|_| true, t))?;
         let lean = define(&mut module, format!("group{gi}_lean"), &output_sig, &|b, t| {
             emit_output(b, g, &|s| read_back.contains(&s), t)
         })?;
@@ -116,7 +121,7 @@ pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
     module.finalize_definitions().map_err(|e| e.to_string())?;
     let code = |id: FuncId| module.get_finalized_function(id);
     // SAFETY: the functions were declared with `output_sig` and `update_sig`:
-    // the platform C ABI for two pointer arguments and a u32 result or none.
+    // the platform C ABI for two pointers and an f64, and a u32 result or none.
     let phases = ids
         .iter()
         .map(|&(o, l, u)| unsafe {
@@ -130,12 +135,13 @@ pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
     Ok(Compiled { module: Some(module), phases })
 }
 
-/// The entry block, with the two pointer parameters.
-fn entry(b: &mut FunctionBuilder) -> [Value; 2] {
+/// The entry block, with the parameters: signals, state, t.
+fn entry(b: &mut FunctionBuilder) -> [Value; 3] {
     let entry = b.create_block();
     b.append_block_params_for_function_params(entry);
     b.switch_to_block(entry);
-    [b.block_params(entry)[0], b.block_params(entry)[1]]
+    let p = b.block_params(entry);
+    [p[0], p[1], p[2]]
 }
 
 /// The output function: the output code (with the merged update code, if
@@ -163,7 +169,13 @@ fn emit_output(mut b: FunctionBuilder, g: &Programs, store: &dyn Fn(usize) -> bo
 }
 
 /// Emits `prog` (whose value indices continue `vals`) into the current block.
-fn emit(b: &mut FunctionBuilder, [signals, state]: [Value; 2], prog: &[Inst], vals: &mut Vec<Value>, store: &dyn Fn(usize) -> bool) {
+fn emit(
+    b: &mut FunctionBuilder,
+    [signals, state, t]: [Value; 3],
+    prog: &[Inst],
+    vals: &mut Vec<Value>,
+    store: &dyn Fn(usize) -> bool,
+) {
     let mem = MemFlagsData::trusted();
     let off = |slot: usize| (slot * 8) as i32;
     for inst in prog {
@@ -172,6 +184,7 @@ fn emit(b: &mut FunctionBuilder, [signals, state]: [Value; 2], prog: &[Inst], va
             Inst::Load(s) => b.ins().load(types::F64, mem, signals, off(s)),
             Inst::LoadState(s) => b.ins().load(types::F64, mem, state, off(s)),
             Inst::Const(c) => b.ins().f64const(c),
+            Inst::Time => t,
             Inst::Add(x, y) => b.ins().fadd(v(x), v(y)),
             Inst::Sub(x, y) => b.ins().fsub(v(x), v(y)),
             Inst::Mul(x, y) => b.ins().fmul(v(x), v(y)),

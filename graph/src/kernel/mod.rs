@@ -34,6 +34,8 @@ pub(crate) enum Step {
 /// their trait, and the compiled groups with their state.
 pub(crate) struct Plan {
     pub steps: Vec<Step>,
+    /// Per block: the fused group it runs in, if any.
+    pub group_of: Vec<Option<usize>>,
     pub interpreted: Vec<usize>,
     pub state: Vec<f64>,
     initial_state: Vec<f64>,
@@ -45,6 +47,7 @@ impl Plan {
     pub fn interpreted(d: &Diagram) -> Self {
         Plan {
             steps: d.order.iter().map(|&b| Step::Block(b)).collect(),
+            group_of: vec![None; d.blocks.len()],
             interpreted: (0..d.blocks.len()).collect(),
             state: Vec::new(),
             initial_state: Vec::new(),
@@ -107,18 +110,26 @@ impl Plan {
             })
             .collect();
         match jit::compile(&programs) {
-            Ok(c) => Plan { steps, interpreted, initial_state: state.clone(), state, compiled: Some(c) },
+            Ok(c) => {
+                let mut group_of = vec![None; d.blocks.len()];
+                for (gi, g) in groups.iter().enumerate() {
+                    for m in &g.members {
+                        group_of[m.block] = Some(gi);
+                    }
+                }
+                Plan { steps, group_of, interpreted, initial_state: state.clone(), state, compiled: Some(c) }
+            }
             Err(_) => Plan::interpreted(d),
         }
     }
 
     /// Runs the output phase of group `g`; true if an output it wrote is not finite.
     #[inline]
-    pub fn output(&mut self, g: usize, signals: &mut [f64]) -> bool {
+    pub fn output(&mut self, g: usize, signals: &mut [f64], t: f64) -> bool {
         match &self.compiled {
             // SAFETY: every slot the group's code addresses was taken from the
             // layout of `signals` and `state` this plan was made for.
-            Some(c) => unsafe { (c.phases[g].output)(signals.as_mut_ptr(), self.state.as_mut_ptr()) != 0 },
+            Some(c) => unsafe { (c.phases[g].output)(signals.as_mut_ptr(), self.state.as_mut_ptr(), t) != 0 },
             None => false,
         }
     }
@@ -129,11 +140,11 @@ impl Plan {
     /// the same: [`Plan::reset`] and a replay find the culprit). `None` when
     /// the plan is not of that shape.
     #[inline]
-    pub fn lean_tick(&mut self, signals: &mut [f64]) -> Option<bool> {
+    pub fn lean_tick(&mut self, signals: &mut [f64], t: f64) -> Option<bool> {
         let c = self.compiled.as_ref()?;
         let whole = self.interpreted.is_empty() && c.phases.len() == 1 && c.phases[0].update.is_none();
         // SAFETY: as in `output`.
-        whole.then(|| unsafe { (c.phases[0].lean)(signals.as_mut_ptr(), self.state.as_mut_ptr()) != 0 })
+        whole.then(|| unsafe { (c.phases[0].lean)(signals.as_mut_ptr(), self.state.as_mut_ptr(), t) != 0 })
     }
 
     /// Puts the fused blocks' state back to tick 0.
@@ -143,12 +154,15 @@ impl Plan {
 
     /// Runs the update phase of every group.
     #[inline]
-    pub fn update(&mut self, signals: &mut [f64]) {
+    pub fn update(&mut self, signals: &mut [f64], t: f64) {
         if let Some(c) = &self.compiled {
             for update in c.phases.iter().filter_map(|p| p.update) {
                 // SAFETY: as in `output`.
-                unsafe { update(signals.as_mut_ptr(), self.state.as_mut_ptr()) }
+                unsafe { update(signals.as_mut_ptr(), self.state.as_mut_ptr(), t) }
             }
         }
     }
 }
+
+#[cfg(test)]
+mod tests;
