@@ -6,7 +6,8 @@
 //!
 //! Start with [`Block`], [`BlockKind`] and [`params!`]; test a block alone
 //! with [`Harness`]; load and run a diagram with [`diagram::load_file`] and
-//! [`Simulation`].
+//! [`Simulation`]. Small arithmetic blocks can [`Block::lower`] themselves
+//! into straight-line code, which the [`kernel`] compiles to native code.
 
 extern crate self as pa_graph_engine;
 
