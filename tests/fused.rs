@@ -156,3 +156,86 @@ fn check_shows_which_blocks_run_as_native_code() {
     assert!(text.contains("p (sum)  [fused group 1]"), "{text}");
     assert!(text.contains("oscillators (afo_bank)\n"), "{text}");
 }
+
+/// A small deterministic generator (64-bit LCG), so the random diagrams are
+/// the same on every run.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    fn real(&mut self) -> f64 {
+        (self.next() % 2001) as f64 / 500.0 - 2.0
+    }
+}
+
+/// A random diagram of `n` scalar blocks: feedthrough inputs wired to earlier
+/// blocks, state inputs (delay, Euler integrator) to any block, so feedback
+/// loops close through state but no algebraic loop forms. With `called`,
+/// it also holds blocks that are not lowered (sine, derivative).
+fn random_diagram(rng: &mut Lcg, n: usize, called: bool) -> String {
+    let b0 = if called { "{kind: sine, params: {omega: 7}}" } else { "{kind: step, params: {at: 0.2}}" };
+    let mut s = format!("name: random\nrate: 1000\nduration: 1\nblocks:\n  b0: {b0}\n");
+    for i in 1..n {
+        let earlier = |rng: &mut Lcg| format!("b{}.y", rng.below(i));
+        let block = match rng.below(if called { 11 } else { 9 }) {
+            0 => format!("{{kind: gain, params: {{k: {}}}, inputs: {{u: {}}}}}", rng.real(), earlier(rng)),
+            1 => {
+                let signs: String = (0..1 + rng.below(3)).map(|_| if rng.below(2) == 0 { '+' } else { '-' }).collect();
+                let inputs: Vec<String> = (0..signs.len()).map(|j| format!("u{j}: {}", earlier(rng))).collect();
+                format!("{{kind: sum, params: {{signs: \"{signs}\"}}, inputs: {{{}}}}}", inputs.join(", "))
+            }
+            2 => format!("{{kind: product, inputs: {{u0: {}, u1: {}}}}}", earlier(rng), earlier(rng)),
+            3 => format!("{{kind: saturation, params: {{lower: -0.5, upper: 0.7}}, inputs: {{u: {}}}}}", earlier(rng)),
+            4 => format!("{{kind: lowpass, params: {{tau: 0.03}}, inputs: {{u: {}}}}}", earlier(rng)),
+            5 => format!("{{kind: integrator, params: {{method: trapezoidal}}, inputs: {{u: {}}}}}", earlier(rng)),
+            6 => format!("{{kind: integrator, inputs: {{u: b{}.y}}}}", rng.below(n)),
+            7 => format!("{{kind: delay, params: {{initial: {}}}, inputs: {{u: b{}.y}}}}", rng.real(), rng.below(n)),
+            8 => format!("{{kind: constant, params: {{value: {}}}}}", rng.real()),
+            9 => format!("{{kind: step, params: {{at: 0.{}, after: {}}}}}", rng.below(10), rng.real()),
+            _ => format!("{{kind: derivative, inputs: {{u: {}}}}}", earlier(rng)),
+        };
+        s += &format!("  b{i}: {block}\n");
+    }
+    s
+}
+
+#[test]
+fn random_diagrams_run_the_same_fused_or_fail_the_same() {
+    let mut rng = Lcg(2026);
+    let (mut fused_total, mut failures, mut whole) = (0, 0, 0);
+    for case in 0..40 {
+        let y = random_diagram(&mut rng, 30, case % 2 == 1);
+        let (mut f, mut i) = (Simulation::new(load(&y)), Simulation::interpreted(load(&y)));
+        fused_total += f.fused_blocks();
+        for k in 0..1000 {
+            match (f.step(), i.step()) {
+                (Ok(()), Ok(())) => {
+                    let same = f.signals().iter().zip(i.signals()).all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "case {case}, tick {k}: signals differ\n{y}");
+                }
+                (Err(a), Err(b)) => {
+                    assert_eq!(a, b, "case {case}\n{y}");
+                    failures += 1;
+                    break;
+                }
+                (a, b) => panic!("case {case}, tick {k}: fused {a:?}, interpreted {b:?}\n{y}"),
+            }
+        }
+        // And in one `run`: the lean path when the diagram is fused whole.
+        let (mut f, mut i) = (Simulation::new(load(&y)), Simulation::interpreted(load(&y)));
+        whole += usize::from(f.fused_blocks() == 30);
+        assert_eq!(f.run(), i.run(), "case {case}\n{y}");
+        let same = f.signals().iter().zip(i.signals()).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "case {case}: signals differ after run\n{y}");
+    }
+    println!(
+        "40 random diagrams: {fused_total} blocks fused, {whole} fused whole, {failures} overflowed (identically)"
+    );
+    assert!(fused_total > 40 * 15 && whole >= 20, "most blocks are fused: {fused_total}, {whole}");
+}

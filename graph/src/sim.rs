@@ -337,14 +337,12 @@ impl Simulation {
         // between its ticks, so all but the last run without storing them. If
         // one fails, the run is replayed from tick 0 with every signal stored
         // (it is deterministic), and `step` reports the failing tick.
-        while self.failed.is_none() && self.recorder.is_none() && self.tick + 1 < end {
-            match self.plan.lean_tick(&mut self.signals, Tick::new(self.tick, self.dt).t) {
-                Some(false) => self.tick += 1,
-                Some(true) => {
-                    self.replay_to(self.tick);
-                    break;
+        if self.failed.is_none() && self.recorder.is_none() && self.tick + 1 < end {
+            if let Some((next, failed)) = self.plan.lean_run(&mut self.signals, self.tick..end - 1, self.dt) {
+                self.tick = next;
+                if failed {
+                    self.replay_to(next);
                 }
-                None => break,
             }
         }
         while self.tick < end {

@@ -17,9 +17,11 @@ mod jit;
 pub use fuse::validate;
 pub use ir::{Code, Lowered, Op, V};
 
+use crate::block::Tick;
 use crate::diagram::Diagram;
-use fuse::{Group, Member};
+use fuse::{Group, Inst, Member};
 use std::collections::HashMap;
+use std::ops::Range;
 
 /// One step of the output phase.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +41,8 @@ pub(crate) struct Plan {
     pub interpreted: Vec<usize>,
     pub state: Vec<f64>,
     initial_state: Vec<f64>,
+    /// True if fused code reads the tick's time.
+    uses_time: bool,
     pub compiled: Option<jit::Compiled>,
 }
 
@@ -51,6 +55,7 @@ impl Plan {
             interpreted: (0..d.blocks.len()).collect(),
             state: Vec::new(),
             initial_state: Vec::new(),
+            uses_time: false,
             compiled: None,
         }
     }
@@ -117,7 +122,9 @@ impl Plan {
                         group_of[m.block] = Some(gi);
                     }
                 }
-                Plan { steps, group_of, interpreted, initial_state: state.clone(), state, compiled: Some(c) }
+                let uses_time =
+                    programs.iter().flat_map(|p| p.output.iter().chain(&p.update)).any(|i| *i == Inst::Time);
+                Plan { steps, group_of, interpreted, initial_state: state.clone(), state, uses_time, compiled: Some(c) }
             }
             Err(_) => Plan::interpreted(d),
         }
@@ -134,17 +141,25 @@ impl Plan {
         }
     }
 
-    /// When one group is the whole diagram, with its update merged: runs one
-    /// tick storing only the signals its own code reads back, and returns
-    /// `Some(true)` if an output was not finite (the state has advanced all
-    /// the same: [`Plan::reset`] and a replay find the culprit). `None` when
-    /// the plan is not of that shape.
-    #[inline]
-    pub fn lean_tick(&mut self, signals: &mut [f64], t: f64) -> Option<bool> {
+    /// When one group is the whole diagram, with its update merged: runs
+    /// ticks `ticks` (period `dt`) storing only the signals its own code
+    /// reads back. Returns the first tick not done and whether it failed (an
+    /// output not finite; the state has advanced all the same: [`Plan::reset`]
+    /// and a replay find the culprit). `None` when the plan is not of that shape.
+    pub fn lean_run(&mut self, signals: &mut [f64], ticks: Range<u64>, dt: f64) -> Option<(u64, bool)> {
         let c = self.compiled.as_ref()?;
-        let whole = self.interpreted.is_empty() && c.phases.len() == 1 && c.phases[0].update.is_none();
-        // SAFETY: as in `output`.
-        whole.then(|| unsafe { (c.phases[0].lean)(signals.as_mut_ptr(), self.state.as_mut_ptr(), t) != 0 })
+        if !(self.interpreted.is_empty() && c.phases.len() == 1 && c.phases[0].update.is_none()) {
+            return None;
+        }
+        let (lean, s, x) = (c.phases[0].lean, signals.as_mut_ptr(), self.state.as_mut_ptr());
+        for k in ticks.clone() {
+            let t = if self.uses_time { Tick::new(k, dt).t } else { 0.0 };
+            // SAFETY: as in `output`.
+            if unsafe { lean(s, x, t) } != 0 {
+                return Some((k, true));
+            }
+        }
+        Some((ticks.end, false))
     }
 
     /// Puts the fused blocks' state back to tick 0.
