@@ -4,11 +4,10 @@
 mod common;
 
 use pa_graph_engine::Simulation;
-use std::sync::atomic::Ordering;
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
-use counting_alloc::{ALLOCATIONS, COUNTING};
+use counting_alloc::allocations_in;
 
 /// Allocations on this thread during `n` ticks after `warmup` ticks.
 fn allocations_per_run(rel: &str, record: bool, warmup: u64, n: u64) -> u64 {
@@ -20,24 +19,17 @@ fn allocations_per_run(rel: &str, record: bool, warmup: u64, n: u64) -> u64 {
         sim.record_to(&path).unwrap();
     }
     sim.run_ticks(warmup).unwrap();
-    ALLOCATIONS.store(0, Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
-    let result = sim.run_ticks(n);
-    COUNTING.with(|c| c.set(false));
+    let (result, count) = allocations_in(|| sim.run_ticks(n));
     result.unwrap();
-    let count = ALLOCATIONS.load(Ordering::SeqCst);
     sim.finish().unwrap();
     count
 }
 
 #[test]
 fn the_counter_sees_allocations() {
-    ALLOCATIONS.store(0, Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
-    let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(10));
-    COUNTING.with(|c| c.set(false));
+    let (v, count) = allocations_in(|| std::hint::black_box(Vec::<u64>::with_capacity(10)));
     drop(v);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) >= 1);
+    assert!(count >= 1);
 }
 
 #[test]

@@ -8,11 +8,10 @@ mod common;
 use pa_graph_engine::record::{self, Series};
 use pa_graph_engine::Simulation;
 use std::f64::consts::TAU;
-use std::sync::atomic::Ordering;
 
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
-use counting_alloc::{ALLOCATIONS, COUNTING};
+use counting_alloc::allocations_in;
 
 /// The demonstration's fundamental frequency (x axis, 0.25 Hz).
 const OMEGA: f64 = TAU * 0.25;
@@ -102,16 +101,11 @@ fn learns_the_frequency_and_the_path_of_a_noisy_figure_eight() {
 fn the_learning_blocks_tick_without_allocating() {
     let mut sim = Simulation::new(common::load("diagrams/examples/learn_from_signal.yaml", &[]));
     sim.run_ticks(10).unwrap();
-    ALLOCATIONS.store(0, Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
-    let result = sim.run_ticks(5000);
-    COUNTING.with(|c| c.set(false));
+    let (result, count) = allocations_in(|| sim.run_ticks(5000));
     result.unwrap();
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst), 0);
+    assert_eq!(count, 0);
     // The counter does see allocations.
-    COUNTING.with(|c| c.set(true));
-    let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(10));
-    COUNTING.with(|c| c.set(false));
+    let (v, count) = allocations_in(|| std::hint::black_box(Vec::<u64>::with_capacity(10)));
     drop(v);
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) >= 1);
+    assert!(count >= 1);
 }
