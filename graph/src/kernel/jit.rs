@@ -25,8 +25,9 @@ pub(crate) struct Phases {
     /// Output phase (and the update phase, if merged).
     pub output: OutputFn,
     /// The same, but storing only the signals that its own code reads back:
-    /// for runs where nothing else reads the signal buffer between ticks.
-    pub lean: OutputFn,
+    /// for a group that is the whole diagram (nothing else reads the signal
+    /// buffer between its ticks). Compiled only when asked for.
+    pub lean: Option<OutputFn>,
     /// The update phase, unless merged into `output`.
     pub update: Option<UpdateFn>,
 }
@@ -54,10 +55,10 @@ impl Drop for Compiled {
     }
 }
 
-/// Compiles every group for the host. Errors (an unsupported host, a
+/// Compiles every group for the host, with its lean variant if `lean`. Errors (an unsupported host, a
 /// Cranelift failure) are returned as text: the caller then runs the blocks
 /// through their `output`/`update` instead.
-pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
+pub(crate) fn compile(groups: &[Programs], lean: bool) -> Result<Compiled, String> {
     let far = |i: &Inst| matches!(*i, Inst::Load(s) | Inst::LoadState(s) | Inst::Store(s, _) | Inst::StoreState(s, _) if s > i32::MAX as usize / 8);
     if groups.iter().flat_map(|g| g.output.iter().chain(&g.update)).any(far) {
         return Err("a buffer is too large for 32-bit offsets".into());
@@ -93,17 +94,21 @@ pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
         };
     let mut ids = Vec::with_capacity(groups.len());
     for (gi, g) in groups.iter().enumerate() {
-        let read_back: HashSet<usize> = g
-            .output
-            .iter()
-            .chain(&g.update)
-            .filter_map(|i| if let Inst::Load(s) = *i { Some(s) } else { None })
-            .collect();
         let output =
             define(&mut module, format!("group{gi}_output"), &output_sig, &|b, t| emit_output(b, g, &|_| true, t))?;
-        let lean = define(&mut module, format!("group{gi}_lean"), &output_sig, &|b, t| {
-            emit_output(b, g, &|s| read_back.contains(&s), t)
-        })?;
+        let lean = if lean {
+            let read_back: HashSet<usize> = g
+                .output
+                .iter()
+                .chain(&g.update)
+                .filter_map(|i| if let Inst::Load(s) = *i { Some(s) } else { None })
+                .collect();
+            Some(define(&mut module, format!("group{gi}_lean"), &output_sig, &|b, t| {
+                emit_output(b, g, &|s| read_back.contains(&s), t)
+            })?)
+        } else {
+            None
+        };
         let update = if g.update.is_empty() {
             None
         } else {
@@ -127,7 +132,7 @@ pub(crate) fn compile(groups: &[Programs]) -> Result<Compiled, String> {
         .map(|&(o, l, u)| unsafe {
             Phases {
                 output: std::mem::transmute::<*const u8, OutputFn>(code(o)),
-                lean: std::mem::transmute::<*const u8, OutputFn>(code(l)),
+                lean: l.map(|l| std::mem::transmute::<*const u8, OutputFn>(code(l))),
                 update: u.map(|u| std::mem::transmute::<*const u8, UpdateFn>(code(u))),
             }
         })

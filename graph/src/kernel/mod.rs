@@ -114,7 +114,9 @@ impl Plan {
                 g.programs(g.update_reads().all(|s| writer[&s] <= last))
             })
             .collect();
-        match jit::compile(&programs) {
+        // The lean variant serves only a group that is the whole diagram.
+        let whole = interpreted.is_empty() && programs.len() == 1 && programs[0].update.is_empty();
+        match jit::compile(&programs, whole) {
             Ok(c) => {
                 let mut group_of = vec![None; d.blocks.len()];
                 for (gi, g) in groups.iter().enumerate() {
@@ -147,11 +149,8 @@ impl Plan {
     /// output not finite; the state has advanced all the same: [`Plan::reset`]
     /// and a replay find the culprit). `None` when the plan is not of that shape.
     pub fn lean_run(&mut self, signals: &mut [f64], ticks: Range<u64>, dt: f64) -> Option<(u64, bool)> {
-        let c = self.compiled.as_ref()?;
-        if !(self.interpreted.is_empty() && c.phases.len() == 1 && c.phases[0].update.is_none()) {
-            return None;
-        }
-        let (lean, s, x) = (c.phases[0].lean, signals.as_mut_ptr(), self.state.as_mut_ptr());
+        let lean = self.compiled.as_ref()?.phases[0].lean?;
+        let (s, x) = (signals.as_mut_ptr(), self.state.as_mut_ptr());
         for k in ticks.clone() {
             let t = if self.uses_time { Tick::new(k, dt).t } else { 0.0 };
             // SAFETY: as in `output`.
