@@ -109,38 +109,24 @@ fn bench(c: &mut Criterion) {
     g.bench_function("block_cores_by_hand_10k_ticks", |b| {
         b.iter(|| black_box(by_cores(black_box(TICKS), black_box(1.0))))
     });
-    g.bench_function("diagram_100_blocks_10k_ticks", |b| {
+    // Each diagram run starts from a freshly built simulation (not timed).
+    let timed = |b: &mut criterion::Bencher, make: fn() -> Simulation, step_by_step: bool| {
         b.iter_batched(
-            engine,
+            make,
             |mut sim| {
-                sim.run().unwrap();
-                black_box(sim.signals()[0])
-            },
-            criterion::BatchSize::LargeInput,
-        )
-    });
-    g.bench_function("diagram_100_blocks_step_by_step_10k_ticks", |b| {
-        b.iter_batched(
-            engine,
-            |mut sim| {
-                for _ in 0..TICKS {
-                    sim.step().unwrap();
+                if step_by_step {
+                    (0..TICKS).for_each(|_| sim.step().unwrap());
+                } else {
+                    sim.run().unwrap();
                 }
                 black_box(sim.signals()[0])
             },
             criterion::BatchSize::LargeInput,
         )
-    });
-    g.bench_function("diagram_100_blocks_interpreted_10k_ticks", |b| {
-        b.iter_batched(
-            interpreted,
-            |mut sim| {
-                sim.run().unwrap();
-                black_box(sim.signals()[0])
-            },
-            criterion::BatchSize::LargeInput,
-        )
-    });
+    };
+    g.bench_function("diagram_100_blocks_10k_ticks", |b| timed(b, engine, false));
+    g.bench_function("diagram_100_blocks_step_by_step_10k_ticks", |b| timed(b, engine, true));
+    g.bench_function("diagram_100_blocks_interpreted_10k_ticks", |b| timed(b, interpreted, false));
     g.finish();
 }
 

@@ -47,6 +47,12 @@ fn load(yaml: &str) -> Diagram {
     load_str(yaml, "inline.yaml", Path::new("."), &pa_graph_blocks::registry(), &[]).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The first slot where the two signal buffers differ, bit for bit.
+fn first_difference(a: &Simulation, b: &Simulation) -> Option<usize> {
+    let (a, b) = (a.signals(), b.signals());
+    (0..a.len()).find(|&s| a[s].to_bits() != b[s].to_bits())
+}
+
 /// Runs `fused` and `interpreted` side by side for `ticks` ticks, asserting
 /// the signal buffers are bit-identical after each; returns the blocks fused.
 fn lockstep(name: &str, mut fused: Simulation, mut interpreted: Simulation, ticks: u64) -> usize {
@@ -54,9 +60,9 @@ fn lockstep(name: &str, mut fused: Simulation, mut interpreted: Simulation, tick
     for k in 0..ticks {
         fused.step().unwrap_or_else(|e| panic!("{name}, fused: {e}"));
         interpreted.step().unwrap_or_else(|e| panic!("{name}, interpreted: {e}"));
-        let (f, i) = (fused.signals(), interpreted.signals());
-        if let Some(s) = (0..f.len()).find(|&s| f[s].to_bits() != i[s].to_bits()) {
-            panic!("{name}: tick {k}, slot {s}: fused {} vs interpreted {}", f[s], i[s]);
+        if let Some(s) = first_difference(&fused, &interpreted) {
+            let (f, i) = (fused.signals()[s], interpreted.signals()[s]);
+            panic!("{name}: tick {k}, slot {s}: fused {f} vs interpreted {i}");
         }
     }
     fused.fused_blocks()
@@ -114,8 +120,8 @@ fn a_wholly_fused_run_ends_with_every_signal_as_interpreted() {
         fused.run_ticks(499).unwrap();
         interpreted.run_ticks(499).unwrap();
         assert_eq!(fused.tick_index(), interpreted.tick_index());
-        let same = fused.signals().iter().zip(interpreted.signals()).all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same, "signals differ at tick {}", fused.tick_index());
+        let diff = first_difference(&fused, &interpreted);
+        assert_eq!(diff, None, "signals differ at tick {}", fused.tick_index());
     }
 }
 
@@ -216,8 +222,7 @@ fn random_diagrams_run_the_same_fused_or_fail_the_same() {
         for k in 0..1000 {
             match (f.step(), i.step()) {
                 (Ok(()), Ok(())) => {
-                    let same = f.signals().iter().zip(i.signals()).all(|(a, b)| a.to_bits() == b.to_bits());
-                    assert!(same, "case {case}, tick {k}: signals differ\n{y}");
+                    assert_eq!(first_difference(&f, &i), None, "case {case}, tick {k}: signals differ\n{y}");
                 }
                 (Err(a), Err(b)) => {
                     assert_eq!(a, b, "case {case}\n{y}");
@@ -231,8 +236,7 @@ fn random_diagrams_run_the_same_fused_or_fail_the_same() {
         let (mut f, mut i) = (Simulation::new(load(&y)), Simulation::interpreted(load(&y)));
         whole += usize::from(f.fused_blocks() == 30);
         assert_eq!(f.run(), i.run(), "case {case}\n{y}");
-        let same = f.signals().iter().zip(i.signals()).all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same, "case {case}: signals differ after run\n{y}");
+        assert_eq!(first_difference(&f, &i), None, "case {case}: signals differ after run\n{y}");
     }
     println!(
         "40 random diagrams: {fused_total} blocks fused, {whole} fused whole, {failures} overflowed (identically)"

@@ -100,8 +100,9 @@ impl Simulation {
     pub fn new(diagram: Diagram) -> Self {
         let mut sim = Self::interpreted(diagram);
         let d = &sim.diagram;
-        let output_slot: Vec<Vec<usize>> =
-            (0..d.blocks.len()).map(|b| sim.out_off[b].iter().map(|o| sim.out_range[b].start + o).collect()).collect();
+        let output_slot: Vec<Vec<usize>> = (0..d.blocks.len())
+            .map(|b| (0..d.blocks[b].outputs.len()).map(|p| sim.signal_range(b, p).start).collect())
+            .collect();
         let mut input_slot: Vec<Vec<usize>> = d.blocks.iter().map(|b| vec![0; b.inputs.len()]).collect();
         for w in &d.wires {
             input_slot[w.to.0][w.to.1] = output_slot[w.from.0][w.from.1];
