@@ -53,3 +53,46 @@ fn the_experiments_tick_without_allocating() {
         assert_eq!(allocations_per_run(rel, true, 10, 5000), 0, "{rel}");
     }
 }
+
+#[test]
+fn declared_metrics_tick_without_allocating() {
+    // Every reducer and function, gates and windows, on a recorded run.
+    let text = r#"
+name: metered
+rate: 1000
+duration: 10
+blocks:
+  s: {kind: sine, params: {amplitude: 2.0, omega: 3.0, type: vec3}}
+  k: {kind: step, params: {at: 0.5}}
+record: [s]
+metrics:
+  a: {rms: "norm(s.y - 1) + abs(s.y[0])", when: "k.y > 0.5 && !(s.y[1] > 1.5) || t < 0.1"}
+  b: {mean: "dot(s.y, s.y * 2) / 3", after: 0.2, before: 5}
+  c: {max: "angle_deg(s.y, s.y + 1)"}
+  d: {min: "sqrt(abs(s.y[2])) - min(s.y[0], max(s.y[1], 0))"}
+  e: {final: t}
+  f: {first_time: "s.y[0] > 1.9", occurrence: 2}
+  g: {time_between: {from: "k.y > 0.5", to: "s.y[1] < -1"}}
+  h: {count: "s.y[0] > 1"}
+  i: {duration: "s.y[0] >= 0 || s.y[0] != s.y[0]"}
+checks:
+  - {metric: a, max: 10}
+"#;
+    let d = pa_graph_engine::diagram::load_str(
+        text,
+        "metered.yaml",
+        std::path::Path::new("."),
+        &pa_graph_blocks::registry(),
+        &[],
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = Simulation::new(d);
+    sim.record_to(&dir.path().join("metered.mcap")).unwrap();
+    sim.run_ticks(10).unwrap();
+    let (result, count) = allocations_in(|| sim.run_ticks(5000));
+    result.unwrap();
+    sim.finish().unwrap();
+    assert_eq!(count, 0);
+    assert!(sim.metrics().iter().all(|m| m.value.is_some()), "{:?}", sim.metrics());
+}

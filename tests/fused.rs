@@ -125,6 +125,24 @@ fn a_wholly_fused_run_ends_with_every_signal_as_interpreted() {
     }
 }
 
+#[test]
+fn declared_metrics_leave_a_wholly_fused_run_bit_identical() {
+    // With metrics the run cannot skip storing signals between ticks (the
+    // metrics read them every tick), so it takes the per-tick fused path.
+    let y = chain(10, 0.7);
+    let with = format!("{y}metrics:\n  last: {{final: g9.y}}\n  big: {{first_time: \"g9.y > 1\"}}\n");
+    let mut lean = Simulation::new(load(&y));
+    let mut metered = Simulation::new(load(&with));
+    for _ in 0..4 {
+        lean.run_ticks(499).unwrap();
+        metered.run_ticks(499).unwrap();
+        assert_eq!(first_difference(&lean, &metered), None, "signals differ at tick {}", lean.tick_index());
+        let last = metered.metrics()[0].value.unwrap();
+        assert_eq!(last.to_bits(), metered.value("g9.y").unwrap()[0].to_bits());
+    }
+    assert!(metered.metrics()[1].value.is_some());
+}
+
 fn failure(sim: &mut Simulation) -> RunError {
     let e = sim.run().expect_err("the run overflows");
     // The simulation stays at the failed tick.

@@ -41,3 +41,11 @@ record:
   - command.y
   - plant.y
   - {signal: integral, every: 10}
+metrics:
+  rise_time: {time_between: {from: "ref.y > 0.5", to: "plant.y >= 0.9"}}   # s, step to 90 %
+  overshoot: {max: "plant.y - ref.y", after: 0.5}
+  error_rms: {rms: err.y, after: 0.5}
+  final_error: {final: "abs(ref.y - plant.y)"}
+checks:
+  - {metric: final_error, max: 0.01}
+  - {metric: overshoot, max: 0.25}

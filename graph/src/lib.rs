@@ -8,6 +8,8 @@
 //! with [`Harness`]; load and run a diagram with [`diagram::load_file`] and
 //! [`Simulation`]. Small arithmetic blocks can [`Block::lower`] themselves
 //! into straight-line code, which the [`kernel`] compiles to native code.
+//! A diagram's `metrics:` and `checks:` ([`metrics`]) are computed online
+//! while it runs: [`Simulation::metrics`], [`Simulation::checks`].
 
 extern crate self as pa_graph_engine;
 
@@ -16,6 +18,7 @@ pub mod diagram;
 pub mod dot;
 pub mod harness;
 pub mod kernel;
+pub mod metrics;
 pub mod params;
 pub mod port;
 pub mod record;
@@ -26,6 +29,7 @@ pub mod sim;
 pub use block::{Block, BlockKind, BuildCtx, Tick};
 pub use diagram::{Diagram, DiagramError};
 pub use harness::Harness;
+pub use metrics::{CheckOutcome, MetricValue};
 pub use params::{check, ParamDoc, ParamError, Params};
 pub use port::{InputPort, OutputPort, PortType};
 pub use registry::Registry;

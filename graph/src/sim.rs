@@ -3,13 +3,15 @@
 //! All signals live in one `Vec<f64>` sized at start-up; a tick gathers each
 //! block's inputs into its own preallocated buffer, calls `output` in schedule
 //! order, checks that every signal is finite, hands the buffer to the
-//! recorder, then calls every `update`. Nothing is allocated per tick.
+//! recorder and to the declared metrics ([`crate::metrics`]), then calls
+//! every `update`. Nothing is allocated per tick.
 //! Runs of blocks that lower to straight-line code are fused and run as
 //! native code ([`crate::kernel`]); [`Simulation::interpreted`] turns that off.
 
 use crate::block::{Block, Tick};
 use crate::diagram::Diagram;
 use crate::kernel::{Plan, Step};
+use crate::metrics::{CheckOutcome, MetricValue};
 use crate::port::PortType;
 use crate::record::{ChannelSpec, RecordError, RecordMeta, RecordStats, Recorder};
 use crate::signals::{Inputs, Outputs};
@@ -173,6 +175,8 @@ impl Simulation {
                 }
             }
         }
+        let mut diagram = diagram;
+        diagram.metrics.link(|b, p| out_range[b].start + out_off[b][p]);
         let dt = 1.0 / diagram.rate_hz;
         let ticks_total = (diagram.duration_s * diagram.rate_hz).round() as u64;
         let plan = Plan::interpreted(&diagram);
@@ -258,6 +262,16 @@ impl Simulation {
         self.tick >= self.ticks_total
     }
 
+    /// Every declared metric's value over the ticks run so far (see [`crate::metrics`]).
+    pub fn metrics(&self) -> Vec<MetricValue> {
+        self.diagram.metrics.values()
+    }
+
+    /// Every declared check's outcome over the ticks run so far.
+    pub fn checks(&self) -> Vec<CheckOutcome> {
+        self.diagram.metrics.outcomes()
+    }
+
     /// How many blocks run as fused native code (the others are called through `output`/`update`).
     pub fn fused_blocks(&self) -> usize {
         self.diagram.blocks.len() - self.plan.interpreted.len()
@@ -320,6 +334,7 @@ impl Simulation {
         if let Some(rec) = self.recorder.as_mut() {
             rec.record(self.tick, &self.signals);
         }
+        self.diagram.metrics.sample(&self.signals, tick.t, self.dt);
         self.plan.update(&mut self.signals, tick.t);
         for &b in &self.plan.interpreted {
             gather(&self.signals, &mut self.inputs, &self.copies[self.state[b].clone()]);
@@ -334,11 +349,12 @@ impl Simulation {
     /// Runs up to `n` ticks (fewer if the duration ends first).
     pub fn run_ticks(&mut self, n: u64) -> Result<(), RunError> {
         let end = (self.tick + n).min(self.ticks_total);
-        // A diagram that is one fused group, unrecorded: no signal is read
-        // between its ticks, so all but the last run without storing them. If
-        // one fails, the run is replayed from tick 0 with every signal stored
-        // (it is deterministic), and `step` reports the failing tick.
-        if self.failed.is_none() && self.recorder.is_none() && self.tick + 1 < end {
+        // A diagram that is one fused group, unrecorded and without metrics: no
+        // signal is read between its ticks, so all but the last run without
+        // storing them. If one fails, the run is replayed from tick 0 with every
+        // signal stored (it is deterministic), and `step` reports the failing tick.
+        let lean = self.failed.is_none() && self.recorder.is_none() && self.diagram.metrics.is_empty();
+        if lean && self.tick + 1 < end {
             if let Some((next, failed)) = self.plan.lean_run(&mut self.signals, self.tick..end - 1, self.dt) {
                 self.tick = next;
                 if failed {
@@ -356,6 +372,7 @@ impl Simulation {
     fn replay_to(&mut self, to: u64) {
         self.signals.copy_from_slice(&self.initial_signals);
         self.plan.reset();
+        self.diagram.metrics.reset();
         self.tick = 0;
         while self.tick < to && self.step().is_ok() {}
     }

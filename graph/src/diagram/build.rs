@@ -6,31 +6,35 @@ use super::marks::{Marks, Pos};
 use super::schedule::{schedule, Edge};
 use super::{BlockInstance, Diagram, Probe, Wire};
 use crate::block::BuildCtx;
+use crate::metrics::Metrics;
 use crate::registry::Registry;
 use serde_yaml::{Mapping, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-const TOP_KEYS: [&str; 7] = ["name", "description", "rate", "duration", "blocks", "record", "plots"];
+const TOP_KEYS: [&str; 9] =
+    ["name", "description", "rate", "duration", "blocks", "record", "plots", "metrics", "checks"];
 const BLOCK_KEYS: [&str; 4] = ["kind", "params", "inputs", "description"];
 
 /// Context of one build: the file name for errors, marks, and paths touched by `--set`.
 pub(super) struct Source<'a> {
     pub file: &'a str,
+    /// The text `marks` were taken from (to place errors inside expressions).
+    pub text: &'a str,
     pub marks: &'a Marks,
     pub overridden: &'a BTreeMap<String, String>,
     pub base_dir: &'a Path,
 }
 
 impl Source<'_> {
-    fn err(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
+    pub(super) fn err(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
         if let Some(text) = self.overridden.get(path) {
             return DiagramError::new(kind, &format!("--set {text}"), msg);
         }
         DiagramError::new(kind, self.file, msg).at(self.marks.key(path))
     }
 
-    fn err_value(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
+    pub(super) fn err_value(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
         if let Some(text) = self.overridden.get(path) {
             return DiagramError::new(kind, &format!("--set {text}"), msg);
         }
@@ -133,6 +137,8 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
         .collect();
     let order = schedule(blocks.len(), &edges).map_err(|cycle| loop_error(src, &blocks, &cycle))?;
     let record = record(src, top.get("record"), &blocks)?;
+    let mut metrics = Metrics::default();
+    super::metrics::read(src, top, "", &blocks, &mut metrics)?;
     Ok(Diagram {
         name,
         description,
@@ -144,6 +150,7 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
         order,
         record,
         plots: top.get("plots").cloned().unwrap_or(Value::Null),
+        metrics,
     })
 }
 

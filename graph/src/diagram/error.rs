@@ -31,6 +31,8 @@ pub enum ErrorKind {
     AlgebraicLoop,
     /// A `--set` override is malformed or names nothing.
     BadOverride,
+    /// A `metrics:` or `checks:` entry is malformed (syntax of an expression, unknown key...).
+    BadMetric,
 }
 
 impl ErrorKind {
@@ -49,6 +51,7 @@ impl ErrorKind {
             ErrorKind::Unconnected => "unconnected-input",
             ErrorKind::AlgebraicLoop => "algebraic-loop",
             ErrorKind::BadOverride => "bad-override",
+            ErrorKind::BadMetric => "bad-metric",
         }
     }
 }

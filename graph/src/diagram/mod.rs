@@ -2,12 +2,16 @@
 //!
 //! [`load_file`] reads, marks (line/column of every key), applies `--set`
 //! overrides, builds every block, resolves and type-checks every wire, checks
-//! that every input is connected, and sorts the schedule. Every problem is a
+//! that every input is connected, sorts the schedule, and compiles the
+//! `metrics:` and `checks:` ([`crate::metrics`]). Every problem is a
 //! [`DiagramError`] naming the file, line, block and port.
+//! [`load_file_with`] also takes metrics and checks from outside the file
+//! ([`Criteria`], e.g. a sweep's or the command line's).
 
 mod build;
 pub mod error;
 pub mod marks;
+mod metrics;
 pub mod overrides;
 pub mod schedule;
 
@@ -16,6 +20,7 @@ pub use marks::Pos;
 pub use overrides::Override;
 
 use crate::block::Block;
+use crate::metrics::Metrics;
 use crate::port::{InputPort, OutputPort};
 use crate::registry::Registry;
 use std::collections::BTreeMap;
@@ -79,6 +84,8 @@ pub struct Diagram {
     pub record: Vec<Probe>,
     /// The `plots:` section, for `pa-graph plot` (not interpreted by the engine).
     pub plots: serde_yaml::Value,
+    /// The `metrics:` and `checks:`, compiled (plus any [`Criteria`] added).
+    pub metrics: Metrics,
 }
 
 impl Diagram {
@@ -135,8 +142,71 @@ pub fn load_str(
         o.apply(&mut root)?;
         overridden.insert(format!("blocks/{}/params/{}", o.block, o.param), o.text.clone());
     }
-    let src = build::Source { file, marks: &marks, overridden: &overridden, base_dir };
+    let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir };
     build::build(&src, &root, registry)
+}
+
+/// Metrics and checks from outside a diagram file, added to it as if written in
+/// its `metrics:` and `checks:` (a metric of the same name replaces the file's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Criteria {
+    /// Names the source in errors (a file, or e.g. `--metric`).
+    pub origin: String,
+    /// YAML text holding the sections.
+    pub text: String,
+    /// Path, within `text`, of the mapping that holds `metrics:` and/or `checks:`
+    /// (keys joined by `/`, list items by index, e.g. `scenarios/2`; empty for the
+    /// top level). Its other keys are ignored.
+    pub at: String,
+}
+
+impl Criteria {
+    /// Criteria at the top level of `text`.
+    pub fn new(origin: impl Into<String>, text: impl Into<String>) -> Self {
+        Self { origin: origin.into(), text: text.into(), at: String::new() }
+    }
+}
+
+/// Like [`load_file`], then adds each of `criteria` in order.
+pub fn load_file_with(
+    path: &Path,
+    registry: &Registry,
+    overrides: &[Override],
+    criteria: &[Criteria],
+) -> Result<Diagram, DiagramError> {
+    let mut d = load_file(path, registry, overrides)?;
+    for c in criteria {
+        add_criteria(&mut d, c)?;
+    }
+    Ok(d)
+}
+
+/// Adds the metrics and checks of `c` to a built diagram; errors are located in `c.origin`.
+pub fn add_criteria(d: &mut Diagram, c: &Criteria) -> Result<(), DiagramError> {
+    let file = c.origin.as_str();
+    let marks = marks::mark(&c.text).map_err(|e| DiagramError::new(ErrorKind::Syntax, file, e.message).at(e.pos))?;
+    let root: serde_yaml::Value = serde_yaml::from_str(&c.text).map_err(|e| {
+        let mut err = DiagramError::new(ErrorKind::Syntax, file, e.to_string());
+        err.pos = e.location().map(|l| Pos { line: l.line(), col: l.column() });
+        err
+    })?;
+    let mut node = &root;
+    for key in c.at.split('/').filter(|k| !k.is_empty()) {
+        let next = match node {
+            serde_yaml::Value::Sequence(s) => key.parse::<usize>().ok().and_then(|i| s.get(i)),
+            other => other.get(key),
+        };
+        node = next.ok_or_else(|| {
+            DiagramError::new(ErrorKind::BadMetric, file, format!("nothing at `{}` to take metrics from", c.at))
+        })?;
+    }
+    let Some(map) = node.as_mapping() else {
+        return Err(DiagramError::new(ErrorKind::BadMetric, file, "metrics and checks must sit in a mapping")
+            .at(marks.value(&c.at)));
+    };
+    let overridden = BTreeMap::new();
+    let src = build::Source { file, text: &c.text, marks: &marks, overridden: &overridden, base_dir: Path::new("") };
+    metrics::read(&src, map, &c.at, &d.blocks, &mut d.metrics)
 }
 
 #[cfg(test)]
