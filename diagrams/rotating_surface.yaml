@@ -129,6 +129,28 @@ record:
   - {signal: tank.T, every: 10}
   - {signal: minus_F_c.y, every: 10}
 
+# What `pa-graph run` reports, computed during the run (README, "Metrics and checks"): the
+# acceptance of tests/rotating_surface.rs where a metric can express it, "from the takeover
+# on" as "while kappa >= 0.99" (kappa must stay there: kappa_min_autonomous).
+metrics:
+  takeover: {first_time: "kappa.kappa >= 0.99"}                     # safely before the rotation (35 s)
+  kappa_min_autonomous: {min: kappa.kappa, after: 30.0}
+  contacts: {count: normal.contact}                                 # 1: contact never lost once made
+  normal_error_autonomous: {max: "angle_deg(normal.n_c, surface.normal)", when: "kappa.kappa >= 0.99", unit: deg}
+  normal_error_rotating: {max: "angle_deg(normal.n_c, surface.normal)", after: 35.0, before: 65.0, unit: deg}
+  press_min_autonomous: {min: "-dot(ft.F_c, surface.normal)", when: "kappa.kappa >= 0.99", unit: N}
+  force_error_autonomous: {rms: "dot(rotation.F_d + ft.F_c, surface.normal)", when: "kappa.kappa >= 0.99", unit: N}
+  plane_error_autonomous: {rms: "dot(robot.p - surface.point, surface.normal)", when: "kappa.kappa >= 0.99", unit: m}
+  Omega_final: {final: frequency.Omega, unit: rad/s}
+checks:
+  - {metric: takeover, max: 30.0}
+  - {metric: kappa_min_autonomous, min: 0.99}
+  - {metric: contacts, max: 1}
+  - {metric: normal_error_autonomous, max: 3.0}
+  - {metric: press_min_autonomous, min: 1.0}
+  - {metric: force_error_autonomous, max: 2.0}
+  - {metric: plane_error_autonomous, max: 0.002}
+
 plots:
   - file: fig5
     title: "Experiment 2 (the paper's Fig. 5): the surface turns by 30 degrees from 35 s to 65 s"

@@ -130,6 +130,34 @@ record:
   - {signal: controller.F_e, every: 10}
   - {signal: tank.T, every: 10}
 
+# What `pa-graph run` reports, computed during the run (README, "Metrics and checks"). The
+# checks are the thresholds of tests/wipe.rs where a metric can express them. The person's
+# phase (operator.phase): 0 approach, 1 demonstrate, 2 let go, 3 pause; the script pauses at 78 s.
+metrics:
+  takeover_circle: {time_between: {from: "operator.phase == 1", to: "kappa.kappa >= 0.99"}}        # within 8 periods of 3 s
+  kappa_drop_at_grab: {time_between: {from: "operator.phase == 1", to: "kappa.kappa <= 0.1"}, occurrence: 2}
+  takeover_figure8: {time_between: {from: "operator.phase == 1", to: "kappa.kappa >= 0.99"}, occurrence: 2}  # within 6 periods of 4 s
+  t_kappa_1: {first_time: "kappa.kappa >= 1"}
+  Omega_final: {final: frequency.Omega, unit: rad/s}
+  Omega_error_figure8: {final: "abs(frequency.Omega / 1.5707963267948966 - 1)"}                     # against 2 pi / 4 s
+  force_error_alone: {rms: "dot(rotation.F_d + ft.F_c, surface.normal)", when: "operator.phase == 2 && normal.contact && supervisor.mode == 0", before: 78.0, unit: N}
+  force_error_running: {rms: "dot(rotation.F_d + ft.F_c, surface.normal)", when: "kappa.kappa >= 1 && normal.contact && supervisor.mode == 0", unit: N}
+  kappa_min_after_pause: {min: kappa.kappa, after: 78.0}
+  normal_error_final: {final: "angle_deg(normal.n_c, surface.normal)", unit: deg}
+  normal_error_rotated: {max: "angle_deg(normal.n_c, surface.normal)", when: "normal.contact && supervisor.mode == 0", after: 100.0, unit: deg}
+  plane_error_rotated: {rms: "dot(robot.p - surface.point, surface.normal)", when: "normal.contact && supervisor.mode == 0", after: 100.0, unit: m}
+  F_h_error: {rms: "norm(observer.F_h - operator.F_h)", unit: N}
+checks:
+  - {metric: takeover_circle, max: 24.0}
+  - {metric: kappa_drop_at_grab, max: 1.0}
+  - {metric: takeover_figure8, max: 24.0}
+  - {metric: Omega_error_figure8, max: 0.03}
+  - {metric: force_error_alone, max: 1.0}
+  - {metric: kappa_min_after_pause, min: 0.99}
+  - {metric: normal_error_rotated, max: 2.0}
+  - {metric: plane_error_rotated, max: 0.002}
+  - {metric: F_h_error, max: 1.0}
+
 plots:
   - file: fig4
     title: "Experiment 1 (the paper's Fig. 4)"

@@ -1,5 +1,5 @@
-//! The `pa-graph` command's library: the run summary (and, later, plots), shared by the
-//! binary and the end-to-end tests.
+//! The `pa-graph` command's library: the figures of a recording ([`plot`]) and the report of
+//! a run ([`report`]), shared by the binary and the end-to-end tests.
 
 pub mod plot;
-pub mod summary;
+pub mod report;

@@ -16,7 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a diagram and record it to DIR/<name>.mcap.
+    /// Run a diagram, record it to DIR/<name>.mcap, print its metrics and checks (exit status 3
+    /// if a check failed).
     Run {
         /// The diagram (YAML).
         file: PathBuf,
@@ -29,7 +30,7 @@ enum Command {
         /// Simulated duration (s), instead of the diagram's.
         #[arg(long)]
         duration: Option<f64>,
-        /// Print the summary as JSON.
+        /// Print the report (metrics, checks) as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -67,7 +68,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, out, set, duration, json } => commands::run::run(&file, &out, &set, duration, json),
+        Command::Run { file, out, set, duration, json } => {
+            match commands::run::run(&file, &out, &set, duration, json) {
+                Ok(false) => return ExitCode::from(pa_graph::report::CHECK_FAILED),
+                other => other.map(|_| ()),
+            }
+        }
         Command::Check { file, set } => commands::check::check(&file, &set),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),

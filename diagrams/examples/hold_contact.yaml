@@ -93,3 +93,11 @@ record:
   - ft.F_c
   - controller
   - tank
+metrics:                       # from 2 s on, as tests/hold_contact.rs
+  force_error: {max: "abs(-dot(robot.F_contact, surface.normal) - 10)", after: 2.0, unit: N}
+  limit_hit: {max: robot.limit}
+  tank_alpha_min: {min: tank.alpha}
+checks:
+  - {metric: force_error, max: 0.2}
+  - {metric: limit_hit, max: 0}
+  - {metric: tank_alpha_min, min: 1}

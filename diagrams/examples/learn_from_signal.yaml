@@ -65,3 +65,14 @@ record:
   - contact.y
   - F_c.y
   - force.F_d
+metrics:                       # the thresholds of tests/learn_from_signal.rs
+  Omega_final: {final: frequency.Omega, unit: rad/s}               # truth: pi / 2
+  Omega_error: {max: "abs(frequency.Omega / 1.5707963267948966 - 1)", after: 25.0}
+  dmp_error_learning: {rms: "norm(dmp.p_d - shape.y)", after: 32.0, before: 40.0, unit: m}
+  dmp_error_alone: {rms: "norm(dmp.p_d - shape.y)", after: 40.0, unit: m}
+  force_error_alone: {rms: "norm(force.F_d + contact.y)", after: 40.0, unit: N}
+checks:
+  - {metric: Omega_error, max: 0.01}
+  - {metric: dmp_error_learning, max: 0.008}
+  - {metric: dmp_error_alone, max: 0.0025}
+  - {metric: force_error_alone, max: 0.2}

@@ -1,15 +1,16 @@
-//! `pa-graph run FILE`: simulate, record, summarise.
+//! `pa-graph run FILE`: simulate, record, report the metrics and checks.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use pa_graph::summary::Summary;
+use pa_graph::report::Report;
 use pa_graph_engine::record::RecordStats;
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs the diagram, records it to `out/<name>.mcap`, prints a summary.
-pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<(), String> {
+/// Runs the diagram, records it to `out/<name>.mcap`, prints its metrics and checks; returns
+/// whether every check passed.
+pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<bool, String> {
     let d = super::load(file, set)?;
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
@@ -49,13 +50,13 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
             path.display()
         ));
     }
-    let summary = Summary::from_recording(&path, sim.time(), wall, stats).map_err(|e| format!("error: {e}"))?;
+    let report = Report::new(&sim, &path, wall, stats.messages, stats.stalls);
     if json {
-        println!("{}", summary.to_json());
+        println!("{}", report.to_json());
     } else {
-        print!("{}", summary.to_text());
+        print!("{}", report.to_text());
     }
-    Ok(())
+    Ok(report.passed())
 }
 
 fn progress(sim: &Simulation) -> Option<ProgressBar> {

@@ -140,14 +140,20 @@ impl Metric {
         self.acc.result(self.reducer)
     }
 
-    /// A one-line description: `rms of dot(...) when ... after 60 s`.
+    /// A one-line description: `rms of dot(...) when ... from 60 s`.
     pub fn describe(&self) -> String {
-        let mut s = format!("{} of {}", self.reducer.key(), self.text);
+        let mut s = match self.reducer {
+            Reducer::FirstTime => format!("time `{}` first holds", self.text),
+            Reducer::TimeBetween => format!("time {}", self.text),
+            Reducer::Count => format!("times `{}` becomes true", self.text),
+            Reducer::Duration => format!("time `{}` holds", self.text),
+            r => format!("{} of `{}`", r.key(), self.text),
+        };
         if self.occurrence > 1 {
             s += &format!(" (occurrence {})", self.occurrence);
         }
         if let Some(w) = &self.when_text {
-            s += &format!(" when {w}");
+            s += &format!(" when `{w}`");
         }
         if let Some(a) = self.window.after {
             s += &format!(" from {a} s");
@@ -212,12 +218,17 @@ pub struct MetricValue {
     pub reducer: Reducer,
 }
 
-/// A number in 5 significant digits, in plain or scientific notation.
+/// A number in 5 significant digits (trailing zeros dropped), in plain or scientific notation.
 pub fn format_number(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 || (1e-3..1e5).contains(&a) {
         let decimals = if a == 0.0 { 0 } else { (4 - a.log10().floor() as i32).max(0) as usize };
-        format!("{v:.decimals$}")
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     } else {
         format!("{v:.4e}")
     }

@@ -169,7 +169,9 @@ fn checks_bound_metrics() {
     assert_eq!(c[3].bound.to_string(), "in [2, 4]");
     let m = sim.metrics();
     assert_eq!(m[1].text(), "never");
-    assert_eq!(m[0].text(), "3.0000");
+    assert_eq!(m[0].text(), "3");
+    assert_eq!(crate::metrics::format_number(0.0123456), "0.012346");
+    assert_eq!(crate::metrics::format_number(-1.5e-7), "-1.5000e-7");
 }
 
 #[test]
