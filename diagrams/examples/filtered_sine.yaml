@@ -21,9 +21,9 @@ record:
   - slow
   - mix
   - filter
-metrics:                       # after the filter's transient (5 tau = 0.1 s), whole periods
-  ripple_in: {rms: "mix.y - slow.y", after: 1.0}     # the 20 Hz ripple: 0.2 / sqrt 2
-  error_out: {rms: "filter.y - slow.y", after: 1.0}  # what is left: the ripple's 7.8 % and the 1 Hz lag
-  peak_out: {max: filter.y, after: 1.0}              # the sum through the filter
+metrics:                       # after the filter's transient (5 tau = 0.1 s)
+  ripple_in: {rms: "mix.y - slow.y", after: 0.2}     # the 20 Hz ripple: 0.2 / sqrt 2 (whole periods)
+  error_out: {rms: "filter.y - slow.y", after: 0.2}  # what is left: the ripple's 7.8 % and the 1 Hz lag
+  peak_out: {max: filter.y, after: 0.2}              # the sum through the filter
 checks:
   - {metric: error_out, max: 0.2}

@@ -3,8 +3,8 @@
 //!
 //! A figure is either stacked panels of signals over time ([`panels`]) or paths in a plane
 //! ([`xy`]). A series is `/block/port` (every element), `/block/port[i]` or
-//! `norm(/block/port)` ([`expr`]), taken from a [`Source`] (a recording) inside a time window
-//! ([`series`]). Text uses the embedded DejaVu Sans ([`font`]): no system font is needed.
+//! `norm(/block/port)` ([`expr`]), taken from a [`Source`] (a recording, streamed and
+//! decimated to the figure's pixel columns by [`recording`]) inside a time window ([`series`]). Text uses the embedded DejaVu Sans ([`font`]): no system font is needed.
 //!
 //! Every figure is checked against the recording before any file is written; errors name the
 //! figure and the panel, and list the near topics.
@@ -35,7 +35,7 @@ pub fn plot_recording(recording: &Path, plots_file: Option<&Path>, out: &Path) -
     if !recording.is_file() {
         return Err(PlotError::Read(format!("recording {} does not exist", recording.display())));
     }
-    let rec = recording::read(recording)?;
+    let header = recording::header(recording)?;
     let figures = match plots_file {
         Some(p) => {
             if !p.is_file() {
@@ -45,12 +45,13 @@ pub fn plot_recording(recording: &Path, plots_file: Option<&Path>, out: &Path) -
                 .map_err(|e| PlotError::Read(format!("cannot read plots file {}: {e}", p.display())))?;
             spec::parse(&text, &p.display().to_string())?
         }
-        None => match recording::plots_text(&rec) {
+        None => match recording::plots_text(&header) {
             Some(text) => spec::parse(text, &format!("recording {}", recording.display()))?,
             None => return Err(PlotError::NoPlots { recording: recording.to_path_buf() }),
         },
     };
-    draw_all(&rec, &figures, out)
+    let src = recording::stream(recording, &header, &figures)?;
+    draw_all(&src, &figures, out)
 }
 
 /// A figure with its data, ready to draw.

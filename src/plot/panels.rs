@@ -81,7 +81,7 @@ pub fn prepare(fig: &Figure, panels: &[Panel], src: &dyn Source) -> Result<TimeF
 /// dashed or dotted with as many lines (more than one), else the next automatic ones.
 fn assign_colors(specs: &[SeriesSpec], src: &dyn Source) -> Vec<Vec<usize>> {
     let width = |s: &SeriesSpec| match s.expr.pick {
-        super::expr::Pick::All => src.samples(&s.expr.topic).and_then(|x| x.values.first().map(Vec::len)).unwrap_or(1),
+        super::expr::Pick::All => src.samples(&s.expr.topic).map(|x| x.width).filter(|w| *w > 0).unwrap_or(1),
         _ => 1,
     };
     let mut next = 0;

@@ -9,8 +9,17 @@ use super::spec::Window;
 pub struct Samples<'a> {
     /// Time of each message (s), increasing.
     pub times: &'a [f64],
-    /// Numbers of each message.
-    pub values: &'a [Vec<f64>],
+    /// Numbers of every message, message after message (`width` each).
+    pub values: &'a [f64],
+    /// Numbers per message.
+    pub width: usize,
+}
+
+impl<'a> Samples<'a> {
+    /// The numbers of message `k`.
+    pub fn row(&self, k: usize) -> &'a [f64] {
+        &self.values[k * self.width..(k + 1) * self.width]
+    }
 }
 
 /// Where series come from.
@@ -19,6 +28,12 @@ pub trait Source {
     fn topics(&self) -> Vec<&str>;
     /// The samples of `topic`, if recorded.
     fn samples(&self, topic: &str) -> Option<Samples<'_>>;
+    /// The samples of `topic` for an XY path of its elements `axes` in `window`: a source may
+    /// thin them to what the path draws, with rows of NaN where the path breaks (default: all).
+    fn path_samples(&self, topic: &str, window: Window, axes: (usize, usize)) -> Option<Samples<'_>> {
+        let _ = (window, axes);
+        self.samples(topic)
+    }
 }
 
 /// One drawn line: its legend text and its points `(t, value)`.
@@ -34,8 +49,27 @@ pub struct Line {
 /// `label` replaces the expression in the legend (a whole topic's lines get `[i]` appended).
 pub fn extract(src: &dyn Source, expr: &Expr, label: Option<&str>, window: Window) -> Result<Vec<Line>, String> {
     let s = src.samples(&expr.topic).ok_or_else(|| unknown_topic(src, &expr.topic))?;
-    let width = s.values.first().map_or(0, Vec::len);
-    if s.values.is_empty() {
+    lines(s, expr, label, window, false)
+}
+
+/// Like [`extract`], for one coordinate of an XY path whose other coordinate is element
+/// `other` of the same topic (or of another topic, `None`); NaN points mark breaks.
+pub fn extract_path(src: &dyn Source, expr: &Expr, other: Option<&Expr>, window: Window) -> Result<Vec<Line>, String> {
+    let axes = match (&expr.pick, other.map(|o| (&o.pick, &o.topic))) {
+        (Pick::Element(i), Some((Pick::Element(j), topic))) if *topic == expr.topic => Some((*i, *j)),
+        _ => None,
+    };
+    let s = match axes {
+        Some(a) => src.path_samples(&expr.topic, window, a),
+        None => src.samples(&expr.topic),
+    };
+    let s = s.ok_or_else(|| unknown_topic(src, &expr.topic))?;
+    lines(s, expr, None, window, true)
+}
+
+fn lines(s: Samples, expr: &Expr, label: Option<&str>, window: Window, breaks: bool) -> Result<Vec<Line>, String> {
+    let width = s.width;
+    if s.times.is_empty() {
         return Err(format!("`{expr}`: the recording has no message on {}", expr.topic));
     }
     let inside: Vec<usize> = (0..s.times.len()).filter(|&k| window.contains(s.times[k])).collect();
@@ -50,8 +84,8 @@ pub fn extract(src: &dyn Source, expr: &Expr, label: Option<&str>, window: Windo
     let column = |j: usize| -> Vec<(f64, f64)> {
         inside
             .iter()
-            .filter_map(|&k| s.values[k].get(j).map(|&v| (s.times[k], v)))
-            .filter(|p| p.1.is_finite())
+            .filter_map(|&k| s.row(k).get(j).map(|&v| (s.times[k], v)))
+            .filter(|p| p.1.is_finite() || (breaks && p.1.is_nan()))
             .collect()
     };
     let base = label.map_or_else(|| expr.to_string(), str::to_string);
@@ -66,7 +100,7 @@ pub fn extract(src: &dyn Source, expr: &Expr, label: Option<&str>, window: Windo
         }
         Pick::Element(i) => vec![Line { label: base, points: column(i) }],
         Pick::Norm => {
-            let norm = inside.iter().map(|&k| (s.times[k], s.values[k].iter().map(|v| v * v).sum::<f64>().sqrt()));
+            let norm = inside.iter().map(|&k| (s.times[k], s.row(k).iter().map(|v| v * v).sum::<f64>().sqrt()));
             vec![Line { label: base, points: norm.filter(|p| p.1.is_finite()).collect() }]
         }
     })
@@ -165,14 +199,16 @@ fn show_window(w: Window) -> String {
 pub mod table {
     use super::{Samples, Source};
 
-    /// Topics with their times and values, in insertion order.
+    /// Topics with their times, values (flat) and widths, in insertion order.
     #[derive(Default)]
-    pub struct Table(pub Vec<(String, Vec<f64>, Vec<Vec<f64>>)>);
+    pub struct Table(pub Vec<(String, Vec<f64>, Vec<f64>, usize)>);
 
     impl Table {
         /// Adds a topic sampled at `times` with `f(t)` as the message.
         pub fn with(mut self, topic: &str, times: &[f64], f: impl Fn(f64) -> Vec<f64>) -> Self {
-            self.0.push((topic.to_string(), times.to_vec(), times.iter().map(|&t| f(t)).collect()));
+            let rows: Vec<Vec<f64>> = times.iter().map(|&t| f(t)).collect();
+            let width = rows.first().map_or(0, Vec::len);
+            self.0.push((topic.to_string(), times.to_vec(), rows.concat(), width));
             self
         }
     }
@@ -182,7 +218,7 @@ pub mod table {
             self.0.iter().map(|e| e.0.as_str()).collect()
         }
         fn samples(&self, topic: &str) -> Option<Samples<'_>> {
-            self.0.iter().find(|e| e.0 == topic).map(|e| Samples { times: &e.1, values: &e.2 })
+            self.0.iter().find(|e| e.0 == topic).map(|e| Samples { times: &e.1, values: &e.2, width: e.3 })
         }
     }
 }

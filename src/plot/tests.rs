@@ -149,7 +149,7 @@ fn the_plots_section_is_read_from_the_recording() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("demo.mcap");
     write_demo(&rec, Some(DEMO_PLOTS));
-    assert_eq!(recording::plots_text(&recording::read(&rec).unwrap()), Some(DEMO_PLOTS));
+    assert_eq!(recording::plots_text(&recording::header(&rec).unwrap()), Some(DEMO_PLOTS));
     let written = plot_recording(&rec, None, dir.path()).unwrap();
     assert_eq!(written.len(), 4);
     assert!(written.iter().all(|p| p.is_file()));
@@ -181,4 +181,50 @@ fn missing_inputs_and_bad_series_fail_clearly_before_writing() {
 
 fn indent(s: &str) -> String {
     s.lines().map(|l| format!("  {l}\n")).collect()
+}
+
+/// A long recording of a sine with one spike, and a circle retraced many times.
+fn write_long(path: &Path, ticks: u64) {
+    let specs = vec![
+        ChannelSpec { topic: "/s/y".into(), ty: PortType::F64, offset: 0, every: 1 },
+        ChannelSpec { topic: "/robot/p".into(), ty: PortType::Vec3, offset: 1, every: 1 },
+    ];
+    let meta =
+        RecordMeta { diagram: "long".into(), rate_hz: 1000.0, duration_s: ticks as f64 / 1e3, plots: String::new() };
+    let mut r = Recorder::create(path, &meta, specs).unwrap();
+    for tick in 0..ticks {
+        let t = tick as f64 / 1e3;
+        let y = if tick == ticks / 3 + 7 { 40.0 } else { (2.0 * PI * t).sin() };
+        r.record(tick, &[y, 0.5 + 0.1 * (PI * t).cos(), 0.1 * (PI * t).sin(), 0.3]);
+    }
+    r.finish().unwrap();
+}
+
+#[test]
+fn streaming_keeps_spikes_and_drops_retraced_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("long.mcap");
+    let ticks = 200_000;
+    write_long(&rec, ticks);
+    let plots = "- {file: f, panels: [{series: [/s/y]}]}\n- {file: top, kind: xy, series: [/robot/p]}\n";
+    let figures = spec::parse(plots, "t").unwrap();
+    let header = recording::header(&rec).unwrap();
+    assert_eq!(header.span, (0.0, (ticks - 1) as f64 / 1e3));
+    let src = recording::stream(&rec, &header, &figures).unwrap();
+    // Time figure: a bounded number of messages per pixel column, the spike among them.
+    let s = src.samples("/s/y").unwrap();
+    let columns = recording::columns(&figures[0], 1);
+    assert!(s.times.len() <= 4 * columns * 4 + 8, "{} messages kept for {columns} columns", s.times.len());
+    let spike = (ticks / 3 + 7) as f64 / 1e3;
+    assert!(s.times.iter().zip(s.values).any(|(&t, &v)| (t - spike).abs() < 1e-9 && v == 40.0));
+    let lo = s.values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!((lo + 1.0).abs() < 1e-3 && s.times.windows(2).all(|w| w[0] < w[1]), "{lo}");
+    // XY: 100 laps of one circle (2 s each) keep about one lap.
+    let p = src.path_samples("/robot/p", Default::default(), (0, 1)).unwrap();
+    let finite = (0..p.times.len()).filter(|&k| p.row(k)[0].is_finite()).count();
+    assert!(finite < 3 * 2000, "{finite} of {ticks} path messages kept");
+    // and the figures draw
+    let out = dir.path().join("figs");
+    let written = draw_all(&src, &figures, &out).unwrap();
+    assert_eq!(written.len(), 4);
 }

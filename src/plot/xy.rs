@@ -11,8 +11,10 @@ use plotters::prelude::*;
 
 /// Default size (px).
 pub const SIZE: (u32, u32) = (1000, 800);
-const Y_AXIS_W: u32 = 84;
-const X_AXIS_H: u32 = 56;
+/// Width of the y axis' labels (px).
+pub const Y_AXIS_W: u32 = 84;
+/// Height of the x axis' labels (px).
+pub const X_AXIS_H: u32 = 56;
 
 /// An XY figure with its paths extracted.
 #[derive(Clone, Debug)]
@@ -37,9 +39,9 @@ pub fn prepare(fig: &Figure, view: &XyView, src: &dyn Source) -> Result<XyFigure
     let size = fig.size.unwrap_or(SIZE);
     let mut strokes = Vec::with_capacity(view.paths.len());
     for (k, p) in view.paths.iter().enumerate() {
-        let one = |e: &Expr| {
-            let mut lines =
-                series::extract(src, e, None, fig.t).map_err(|msg| PlotError::Series { place: at(), msg })?;
+        let one = |e: &Expr, other: &Expr| {
+            let mut lines = series::extract_path(src, e, Some(other), fig.t)
+                .map_err(|msg| PlotError::Series { place: at(), msg })?;
             if lines.len() != 1 {
                 let msg = format!(
                     "`{e}` has {} elements; x and y are one number each: `{}[i]` or `norm({})`",
@@ -51,7 +53,7 @@ pub fn prepare(fig: &Figure, view: &XyView, src: &dyn Source) -> Result<XyFigure
             }
             Ok(lines.remove(0))
         };
-        let (x, y) = (one(&p.x)?, one(&p.y)?);
+        let (x, y) = (one(&p.x, &p.y)?, one(&p.y, &p.x)?);
         let points = series::join(&x, &y);
         if points.is_empty() {
             let msg = format!("`{}` and `{}` have no sample at the same time", p.x, p.y);
@@ -98,11 +100,12 @@ fn equal_scales(x: (f64, f64), y: (f64, f64), (w, h): (f64, f64)) -> ((f64, f64)
     }
 }
 
-/// Drops points closer than `min` to the last kept one (the last point is kept).
+/// Drops points closer than `min` to the last kept one (the last point is kept, and so is
+/// every NaN point: a break in the path, which the drawing skips).
 fn thin_path(points: &[(f64, f64)], min: f64) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::with_capacity(points.len().min(1 << 16));
     for (k, &p) in points.iter().enumerate() {
-        let far = out.last().is_none_or(|q| (p.0 - q.0).hypot(p.1 - q.1) >= min);
+        let far = out.last().is_none_or(|q| q.0.is_nan() || p.0.is_nan() || (p.0 - q.0).hypot(p.1 - q.1) >= min);
         if far || k + 1 == points.len() {
             out.push(p);
         }
