@@ -4,7 +4,10 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+#[macro_use]
+mod output;
 mod commands;
+mod interrupt;
 
 /// Progressive automation of periodic contact tasks, as typed block diagrams.
 #[derive(Parser)]
@@ -27,7 +30,7 @@ enum Command {
         #[arg(long = "set", value_name = "BLOCK.PARAM=VALUE")]
         set: Vec<String>,
         /// Simulated duration (s), instead of the diagram's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Print the summary as JSON.
         #[arg(long)]
@@ -57,6 +60,14 @@ enum Command {
         #[arg(long, value_name = "FILE.yaml")]
         plots: Option<PathBuf>,
     },
+    /// Rebuild a valid recording from a damaged one (a killed run, a full disk): every message
+    /// of its complete chunks.
+    Recover {
+        /// The damaged recording (MCAP).
+        broken: PathBuf,
+        /// Where to write the repaired recording.
+        fixed: PathBuf,
+    },
     /// List block kinds, or show one with its ports and parameters.
     Blocks {
         /// A kind name.
@@ -71,12 +82,13 @@ fn main() -> ExitCode {
         Command::Check { file, set } => commands::check::check(&file, &set),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),
+        Command::Recover { broken, fixed } => commands::recover::recover(&broken, &fixed),
         Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("{e}");
+            errln!("{e}");
             ExitCode::FAILURE
         }
     }

@@ -16,6 +16,7 @@ pub mod diagram;
 pub mod dot;
 pub mod harness;
 pub mod kernel;
+pub mod limits;
 pub mod params;
 pub mod port;
 pub mod record;

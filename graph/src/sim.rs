@@ -228,6 +228,12 @@ impl Simulation {
         self.recorder.take().map(Recorder::finish).transpose()
     }
 
+    /// True once writing the recording has failed (disk full...): stop the run and call
+    /// [`finish`](Self::finish), which reports the error.
+    pub fn recording_failed(&self) -> bool {
+        self.recorder.as_ref().is_some_and(Recorder::failed)
+    }
+
     /// The diagram being run.
     pub fn diagram(&self) -> &Diagram {
         &self.diagram

@@ -9,14 +9,14 @@ pub fn blocks(kind: Option<&str>) -> Result<(), String> {
     match kind {
         None => {
             for e in reg.entries() {
-                println!("{:<22} {}", e.kind, e.summary);
+                outln!("{:<22} {}", e.kind, e.summary);
             }
-            println!("\n`pa-graph blocks KIND` shows a kind's ports and parameters.");
+            outln!("\n`pa-graph blocks KIND` shows a kind's ports and parameters.");
             Ok(())
         }
         Some(k) => match reg.get(k) {
             Some(e) => {
-                print!("{}", describe(e));
+                out!("{}", describe(e));
                 Ok(())
             }
             None => Err(format!(

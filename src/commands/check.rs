@@ -8,7 +8,7 @@ use std::path::Path;
 pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
     let sim = Simulation::new(super::load(file, set)?);
     let d = sim.diagram();
-    println!(
+    outln!(
         "{}: ok ({} blocks, {} wires, {} Hz, {} s)",
         d.file,
         d.blocks.len(),
@@ -17,11 +17,11 @@ pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
         d.duration_s
     );
     let groups = (0..d.blocks.len()).filter_map(|b| sim.fused_group(b)).max().map_or(0, |g| g + 1);
-    println!("native code: {} of {} blocks, in {groups} fused group(s)", sim.fused_blocks(), d.blocks.len());
-    println!("schedule:");
+    outln!("native code: {} of {} blocks, in {groups} fused group(s)", sim.fused_blocks(), d.blocks.len());
+    outln!("schedule:");
     for (k, &b) in d.order.iter().enumerate() {
         let fused = sim.fused_group(b).map(|g| format!("  [fused group {}]", g + 1)).unwrap_or_default();
-        println!("  {:>3}. {} ({}){fused}", k + 1, d.blocks[b].name, d.blocks[b].kind);
+        outln!("  {:>3}. {} ({}){fused}", k + 1, d.blocks[b].name, d.blocks[b].kind);
     }
     Ok(())
 }

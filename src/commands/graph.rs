@@ -5,6 +5,6 @@ use std::path::Path;
 /// Prints the DOT text of the diagram.
 pub fn graph(file: &Path) -> Result<(), String> {
     let d = super::load(file, &[])?;
-    print!("{}", pa_graph_engine::dot::to_dot(&d));
+    out!("{}", pa_graph_engine::dot::to_dot(&d));
     Ok(())
 }

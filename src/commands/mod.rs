@@ -4,6 +4,7 @@ pub mod blocks;
 pub mod check;
 pub mod graph;
 pub mod plot;
+pub mod recover;
 pub mod run;
 
 use pa_graph_engine::diagram::{self, Override};

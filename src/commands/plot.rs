@@ -9,7 +9,7 @@ pub fn plot(file: &Path, out: Option<&Path>, plots: Option<&Path>) -> Result<(),
     let out = out.unwrap_or(folder);
     let written = pa_graph::plot::plot_recording(file, plots, out).map_err(|e| e.to_string())?;
     for f in written {
-        println!("{}", f.display());
+        outln!("{}", f.display());
     }
     Ok(())
 }

@@ -22,11 +22,18 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
         sim.set_duration(s);
     }
     sim.record_to(&path).map_err(|e| format!("error: {e}"))?;
+    let interrupt = crate::interrupt::Interrupt::install()
+        .map_err(|e| format!("error: cannot install the SIGINT/SIGTERM handlers: {e}"))?;
     let bar = progress(&sim);
     let chunk = (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64;
     let start = Instant::now();
+    let mut stopped_by = None;
     let result = loop {
-        if sim.done() {
+        if sim.done() || sim.recording_failed() {
+            break Ok(());
+        }
+        if let Some(sig) = interrupt.received() {
+            stopped_by = Some(sig);
             break Ok(());
         }
         if let Err(e) = sim.run_ticks(chunk) {
@@ -40,8 +47,24 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let stats =
-        sim.finish().map_err(|e| format!("error: {e}"))?.unwrap_or(RecordStats { messages: 0, bytes: 0, stalls: 0 });
+    let stopped_at = format!("t = {} s (tick {} of {})", sim.time(), sim.tick_index(), sim.ticks_total());
+    let stats = sim.finish().map_err(|e| {
+        format!(
+            "error: {e}\n  the run stopped at {stopped_at}\n  help: if the file is incomplete, \
+             `pa-graph recover {} FIXED.mcap` rebuilds it from its complete chunks (all but the last simulated second)",
+            path.display()
+        )
+    })?;
+    let stats = stats.unwrap_or(RecordStats { messages: 0, bytes: 0, stalls: 0 });
+    if let Some(sig) = stopped_by {
+        errln!(
+            "interrupted by {} at {stopped_at}: the recording up to then is complete in {} ({} messages)",
+            crate::interrupt::name(sig),
+            path.display(),
+            stats.messages
+        );
+        std::process::exit(128 + sig);
+    }
     if let Err(e) = result {
         return Err(format!(
             "error: run stopped at t = {} s: {e}\n  the recording up to then is in {}",
@@ -51,9 +74,9 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     }
     let summary = Summary::from_recording(&path, sim.time(), wall, stats).map_err(|e| format!("error: {e}"))?;
     if json {
-        println!("{}", summary.to_json());
+        outln!("{}", summary.to_json());
     } else {
-        print!("{}", summary.to_text());
+        out!("{}", summary.to_text());
     }
     Ok(())
 }

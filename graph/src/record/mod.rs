@@ -13,7 +13,10 @@
 //! - log time = publish time = simulated time of the tick in ns, `round(tick * 1e9 / rate_hz)`
 //!   ([`time_ns`]); a channel is recorded on ticks where `tick % every == 0`;
 //! - a metadata record named `pa-graph` holds `diagram`, `rate_hz` and `duration_s`;
-//! - zstd-compressed chunks of 1 MiB (uncompressed), with the full summary and indexes.
+//! - zstd-compressed chunks, one per simulated second (or 1 MiB uncompressed, whichever comes
+//!   first), each written to the file when it closes, with the full summary and indexes at the
+//!   end. A killed run (SIGKILL, power loss) loses at most its last second: [`recover`] rebuilds
+//!   a valid file from the complete chunks.
 //!
 //! The file depends only on the diagram and its values: two runs of the same diagram give
 //! byte-identical files (no wall-clock time, single-threaded compression, whatever the queue
@@ -34,6 +37,7 @@ mod json;
 mod queue;
 mod reader;
 mod recorder;
+mod recover;
 #[cfg(test)]
 mod tests;
 mod writer;
@@ -42,6 +46,7 @@ pub use channel::{time_ns, ChannelSpec};
 pub use error::RecordError;
 pub use reader::{read, Recording, Series};
 pub use recorder::{Recorder, DEFAULT_QUEUE_SLOTS};
+pub use recover::{recover, Recovered};
 pub use writer::META_NAME;
 
 /// What the recording says about its run, written as MCAP metadata.

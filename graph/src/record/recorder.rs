@@ -4,9 +4,13 @@
 use super::channel::{self, ChannelSpec};
 use super::error::RecordError;
 use super::queue::{frame_queue, FrameProducer, HEADER};
+#[cfg(test)]
+use super::writer::Output;
 use super::writer::{Sink, Written};
 use super::{RecordMeta, RecordStats};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::thread::{self, JoinHandle};
 
 /// Queue size of [`Recorder::create`], in `f64` slots (8 MiB): about a second of a 1 kHz diagram
@@ -34,6 +38,7 @@ pub struct Recorder {
     next_tick: u64,
     queue: FrameProducer,
     writer: Option<JoinHandle<Result<Written, RecordError>>>,
+    failed: Arc<AtomicBool>,
 }
 
 fn check_meta(path: &Path, meta: &RecordMeta) -> Result<(), RecordError> {
@@ -70,7 +75,34 @@ impl Recorder {
     ) -> Result<Self, RecordError> {
         check_meta(path, meta)?;
         channel::validate(path, &channels)?;
-        let sink = Sink::create(path, meta, &channels)?;
+        let failed = Arc::new(AtomicBool::new(false));
+        let sink = Sink::create(path, meta, &channels, failed.clone())?;
+        Self::start(path, sink, channels, queue_slots, failed)
+    }
+
+    /// [`create`](Self::create) onto `output` (tests inject failing writers with it).
+    #[cfg(test)]
+    pub(crate) fn with_output(
+        path: &Path,
+        output: Box<dyn Output>,
+        meta: &RecordMeta,
+        channels: Vec<ChannelSpec>,
+    ) -> Result<Self, RecordError> {
+        check_meta(path, meta)?;
+        channel::validate(path, &channels)?;
+        let failed = Arc::new(AtomicBool::new(false));
+        let sink = Sink::with_output(path, output, meta, &channels, failed.clone())?;
+        Self::start(path, sink, channels, DEFAULT_QUEUE_SLOTS, failed)
+    }
+
+    /// Starts the writer thread on `sink`.
+    fn start(
+        path: &Path,
+        sink: Sink,
+        channels: Vec<ChannelSpec>,
+        queue_slots: usize,
+        failed: Arc<AtomicBool>,
+    ) -> Result<Self, RecordError> {
         let largest = HEADER + channels.iter().map(ChannelSpec::width).sum::<usize>();
         let (mut queue, consumer) = frame_queue(queue_slots.max(largest));
         let writer = thread::Builder::new()
@@ -80,7 +112,13 @@ impl Recorder {
         queue.set_writer(writer.thread().clone());
         let min_len = channels.iter().map(|c| c.offset + c.width()).max().unwrap_or(0);
         let due = channels.iter().map(|c| Due { offset: c.offset, width: c.width(), every: c.every }).collect();
-        Ok(Self { path: path.to_path_buf(), due, min_len, next_tick: 0, queue, writer: Some(writer) })
+        Ok(Self { path: path.to_path_buf(), due, min_len, next_tick: 0, queue, writer: Some(writer), failed })
+    }
+
+    /// True once writing the file has failed (disk full, I/O error): the run should stop, and
+    /// [`finish`](Self::finish) reports the error. One atomic load: cheap enough for every tick.
+    pub fn failed(&self) -> bool {
+        self.failed.load(Ordering::Acquire)
     }
 
     /// The recording file.

@@ -16,14 +16,29 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, McapError, WriteOptions};
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Name of the MCAP metadata record holding [`RecordMeta`].
 pub const META_NAME: &str = "pa-graph";
 
-/// Uncompressed size at which a chunk is closed (bytes).
+/// Uncompressed size at which a chunk is closed (bytes), if a simulated second has not closed
+/// it before.
 const CHUNK_SIZE: u64 = 1 << 20;
+
+/// Where the MCAP bytes go: the file, or (in tests) a writer that fails on purpose.
+pub(crate) trait Output: Write + Seek + Send {
+    /// Size written so far (bytes).
+    fn len(&mut self) -> std::io::Result<u64>;
+}
+
+impl Output for File {
+    fn len(&mut self) -> std::io::Result<u64> {
+        Ok(self.metadata()?.len())
+    }
+}
 
 /// One channel as the writer sees it.
 struct SinkChannel {
@@ -38,9 +53,14 @@ struct SinkChannel {
 /// An open recording file.
 pub(crate) struct Sink {
     path: PathBuf,
-    mcap: mcap::Writer<BufWriter<File>>,
+    mcap: mcap::Writer<BufWriter<Box<dyn Output>>>,
     channels: Vec<SinkChannel>,
     rate_hz: f64,
+    /// A chunk is closed and flushed to the file on every tick that is a multiple of this (one
+    /// simulated second), so that a killed run loses at most the last second.
+    ticks_per_chunk: u64,
+    /// Set on the first write error, for the tick thread to stop the run.
+    failed: Arc<AtomicBool>,
     json: String,
     messages: u64,
     non_finite: Option<(String, u64)>,
@@ -66,8 +86,25 @@ fn create_file(path: &Path) -> Result<File, RecordError> {
 
 impl Sink {
     /// Creates the file and writes everything that precedes the messages.
-    pub(crate) fn create(path: &Path, meta: &RecordMeta, specs: &[ChannelSpec]) -> Result<Self, RecordError> {
+    pub(crate) fn create(
+        path: &Path,
+        meta: &RecordMeta,
+        specs: &[ChannelSpec],
+        failed: Arc<AtomicBool>,
+    ) -> Result<Self, RecordError> {
         let file = create_file(path)?;
+        Self::with_output(path, Box::new(file), meta, specs, failed)
+    }
+
+    /// [`create`](Self::create) onto `output` instead of a new file (`path` names it in errors).
+    pub(crate) fn with_output(
+        path: &Path,
+        output: Box<dyn Output>,
+        meta: &RecordMeta,
+        specs: &[ChannelSpec],
+        failed: Arc<AtomicBool>,
+    ) -> Result<Self, RecordError> {
+        let file = output;
         let write_err = |source: McapError| RecordError::Write { path: path.to_path_buf(), source };
         let options = WriteOptions::new()
             .compression(Some(Compression::Zstd))
@@ -105,6 +142,8 @@ impl Sink {
             mcap,
             channels,
             rate_hz: meta.rate_hz,
+            ticks_per_chunk: (meta.rate_hz.round() as u64).max(1),
+            failed,
             json: String::new(),
             messages: 0,
             non_finite: None,
@@ -118,6 +157,9 @@ impl Sink {
 
     /// Writes one message per channel due on `tick`, in channel order.
     fn write_frame(&mut self, tick: u64, mut values: &[f64]) -> Result<(), McapError> {
+        if tick > 0 && tick.is_multiple_of(self.ticks_per_chunk) {
+            self.mcap.flush()?; // closes the chunk of the past second and writes it to the file
+        }
         let t = time_ns(tick, self.rate_hz);
         for c in self.channels.iter_mut().filter(|c| tick.is_multiple_of(c.every)) {
             let (v, rest) = values.split_at(c.width);
@@ -134,8 +176,9 @@ impl Sink {
     }
 
     /// The writer thread's body: writes frames until the queue is closed and empty, then the
-    /// summary. After a failure it keeps draining the queue (so the tick never waits forever)
-    /// and reports the first failure.
+    /// summary. After a failure it raises the `failed` flag (the run stops), keeps draining the
+    /// queue (so the tick never waits forever), tries to finalise the file with what was
+    /// written, and reports the first failure.
     pub(crate) fn run(mut self, mut queue: FrameConsumer) -> Result<Written, RecordError> {
         let mut scratch = Vec::new();
         let mut failure = None;
@@ -144,6 +187,7 @@ impl Sink {
                 Some(Pop::Frame(tick)) => {
                     if failure.is_none() {
                         if let Err(source) = self.write_frame(tick, &scratch) {
+                            self.failed.store(true, Ordering::Release);
                             failure = Some(RecordError::Write { path: self.path.clone(), source });
                         }
                     }
@@ -159,7 +203,10 @@ impl Sink {
             }
         }
         match failure {
-            Some(e) => Err(e),
+            Some(e) => {
+                let _ = self.close(); // best effort: the disk may have room for the summary
+                Err(e)
+            }
             None => self.close(),
         }
     }
@@ -171,8 +218,8 @@ impl Sink {
         let io_err = |source: std::io::Error| RecordError::Write { path: path.clone(), source: McapError::Io(source) };
         let mut buffered = self.mcap.into_inner();
         buffered.flush().map_err(io_err)?;
-        let file = buffered.into_inner().map_err(|e| io_err(e.into_error()))?;
-        let bytes = file.metadata().map_err(io_err)?.len();
+        let mut file = buffered.into_inner().map_err(|e| io_err(e.into_error()))?;
+        let bytes = file.len().map_err(io_err)?;
         if let Some((topic, tick)) = self.non_finite {
             return Err(RecordError::NonFinite { path, topic, tick });
         }

@@ -1,0 +1,59 @@
+//! Limits on what a diagram may ask for, checked before tick 0 so that no run aborts on an
+//! allocation, runs for days or fills the disk by accident. Each limit is generous for the
+//! paper's experiments (1 kHz, 100 s, 25 kernels, 5 sub-steps) by orders of magnitude; an error
+//! names the limit and the value asked for.
+
+/// Highest tick rate (Hz): 100 kHz, 100 times the paper's 1 kHz.
+pub const MAX_RATE_HZ: f64 = 1e5;
+
+/// Lowest tick rate (Hz): one tick per 1000 s.
+pub const MIN_RATE_HZ: f64 = 1e-3;
+
+/// Most ticks in one run: 10^8, 27.8 h simulated at 1 kHz (a 1 h run records about 1 GB).
+pub const MAX_TICKS: u64 = 100_000_000;
+
+/// Most integration sub-steps a block may take per tick.
+pub const MAX_SUBSTEPS: u64 = 1_000;
+
+/// Most kernels (basis functions, oscillators) in one block.
+pub const MAX_KERNELS: usize = 10_000;
+
+/// Most samples in a block's sliding window.
+pub const MAX_WINDOW: usize = 1_000_000;
+
+/// Most memory a block may preallocate (bytes): 256 MiB.
+pub const MAX_BLOCK_BYTES: usize = 256 << 20;
+
+/// Longest name (diagram, block), in bytes: the recording's file name is `<name>.mcap`.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// Longest diagram file (bytes).
+pub const MAX_DIAGRAM_BYTES: u64 = 16 << 20;
+
+/// Longest recording that is read back whole (`plot`, `recover`), in bytes: 8 GiB.
+pub const MAX_RECORDING_BYTES: u64 = 8 << 30;
+
+/// How much of a user's value an error message quotes (characters); longer values are cut.
+pub const QUOTE_CHARS: usize = 60;
+
+/// `text` cut to [`QUOTE_CHARS`] characters, with the full length said if it was cut.
+pub fn quote(text: &str) -> String {
+    match text.char_indices().nth(QUOTE_CHARS) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}... ({} characters)", &text[..i], text.chars().count()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_cut() {
+        assert_eq!(quote("short"), "short");
+        let long = "é".repeat(10_000);
+        let q = quote(&long);
+        assert!(q.len() < 200, "{q}");
+        assert!(q.ends_with("(10000 characters)"), "{q}");
+    }
+}
