@@ -241,3 +241,70 @@ fn a_recording_without_channels_is_valid() {
     assert_eq!(rec.meta.diagram, "record_test");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A file that accepts `budget` bytes, then fails every write with ENOSPC (a disk filling up).
+struct FillingDisk {
+    file: std::fs::File,
+    budget: u64,
+}
+
+impl std::io::Write for FillingDisk {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if buf.len() as u64 > self.budget {
+            return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+        }
+        self.budget -= buf.len() as u64;
+        self.file.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl std::io::Seek for FillingDisk {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(pos)
+    }
+}
+
+impl super::writer::Output for FillingDisk {
+    fn len(&mut self) -> std::io::Result<u64> {
+        Ok(self.file.metadata()?.len())
+    }
+}
+
+#[test]
+fn a_write_error_raises_the_flag_and_recover_keeps_the_complete_seconds() {
+    let dir = scratch_dir("filling");
+    let path = dir.join("full.mcap");
+    let disk = FillingDisk { file: std::fs::File::create(&path).unwrap(), budget: 2_000_000 };
+    let specs = specs();
+    let frames = signals(&specs);
+    let mut rec = Recorder::with_output(&path, Box::new(disk), &meta(), specs).unwrap();
+    let mut failed_at = None;
+    for (tick, buf) in frames.iter().enumerate().cycle().take(20 * TICKS as usize).enumerate().map(|(k, (_, b))| (k, b)) {
+        if rec.failed() {
+            failed_at = Some(tick);
+            break;
+        }
+        rec.record(tick as u64, buf);
+        if tick % 100 == 0 {
+            std::thread::sleep(std::time::Duration::from_millis(1)); // let the writer catch up
+        }
+    }
+    let failed_at = failed_at.expect("the writer reports the full disk");
+    let e = rec.finish().unwrap_err();
+    assert!(e.to_string().contains("No space left on device") && e.to_string().contains("full.mcap"), "{e}");
+    // The complete chunks (one per simulated second) are recoverable.
+    let fixed = dir.join("fixed.mcap");
+    let r = recover(&path, &fixed).unwrap();
+    assert!(!r.complete);
+    let rec = read(&fixed).unwrap();
+    assert_eq!(rec.meta, meta());
+    let t_last = r.last_time_ns.unwrap() as f64 / 1e9;
+    assert!(t_last >= 1.0 - 1.0 / RATE_HZ && t_last <= failed_at as f64 / RATE_HZ, "recovered to {t_last} s, failed at tick {failed_at}");
+    let x = rec.series("/a/x").unwrap();
+    assert_eq!(x.times_ns[0], 0);
+    assert_eq!(x.len() as u64, x.times_ns.last().map(|&t| (t as f64 * RATE_HZ / 1e9).round() as u64 + 1).unwrap());
+}
