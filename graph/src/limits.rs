@@ -36,6 +36,30 @@ pub const MAX_RECORDING_BYTES: u64 = 8 << 30;
 /// How much of a user's value an error message quotes (characters); longer values are cut.
 pub const QUOTE_CHARS: usize = 60;
 
+/// The number of ticks of a run of `duration_s` at `rate_hz` (as [`crate::Simulation`] counts
+/// them), or why it is refused: a rate outside [[`MIN_RATE_HZ`], [`MAX_RATE_HZ`]], no tick at
+/// all, or more than [`MAX_TICKS`].
+pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
+    if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate_hz) {
+        return Err(format!("rate {rate_hz:?} Hz is outside the limits [{MIN_RATE_HZ:?}, {MAX_RATE_HZ:?}] Hz"));
+    }
+    let n = (duration_s * rate_hz).round();
+    if !(n >= 1.0) {
+        return Err(format!(
+            "duration {duration_s:?} s at {rate_hz:?} Hz is less than one tick ({:?} s)",
+            1.0 / rate_hz
+        ));
+    }
+    if n > MAX_TICKS as f64 {
+        return Err(format!(
+            "duration {duration_s:?} s at {rate_hz:?} Hz is {n:e} ticks, more than the limit of {MAX_TICKS:e} ticks \
+             ({:?} s at this rate)",
+            MAX_TICKS as f64 / rate_hz
+        ));
+    }
+    Ok(n as u64)
+}
+
 /// `text` cut to [`QUOTE_CHARS`] characters, with the full length said if it was cut.
 pub fn quote(text: &str) -> String {
     match text.char_indices().nth(QUOTE_CHARS) {
@@ -47,6 +71,17 @@ pub fn quote(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_are_bounded() {
+        assert_eq!(ticks(125.0, 1000.0), Ok(125_000));
+        for (d, r) in [(1.0, 1e300), (1.0, 5e-324), (1e300, 1000.0), (1e9, 1000.0), (1e-9, 1000.0), (1e5, 1e5)] {
+            let e = ticks(d, r).unwrap_err();
+            assert!(e.contains(&format!("{r:?}")) || e.contains(&format!("{d:?}")), "{e}");
+            assert!(e.len() < 200, "{e}");
+        }
+        assert_eq!(ticks(MAX_TICKS as f64 / 1000.0, 1000.0), Ok(MAX_TICKS));
+    }
 
     #[test]
     fn long_values_are_cut() {

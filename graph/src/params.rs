@@ -106,6 +106,35 @@ pub mod check {
         }
     }
 
+    /// `n` must be <= `max`, a limit of [`crate::limits`] (named in the message).
+    pub fn at_most(name: &str, n: usize, max: usize, limit: &str) -> Result<usize, ParamError> {
+        if n <= max {
+            Ok(n)
+        } else {
+            Err(ParamError::new(name, format!("must be at most {max} ({limit}), got {n}")))
+        }
+    }
+
+    /// A longest integration sub-step `max_step` (s) must be positive and give at most
+    /// [`MAX_SUBSTEPS`](crate::limits::MAX_SUBSTEPS) sub-steps per tick of `dt` (s).
+    pub fn max_step(name: &str, max_step: f64, dt: f64) -> Result<f64, ParamError> {
+        use crate::limits::MAX_SUBSTEPS;
+        positive(name, max_step)?;
+        let n = (dt / max_step).ceil();
+        if n <= MAX_SUBSTEPS as f64 {
+            Ok(max_step)
+        } else {
+            Err(ParamError::new(
+                name,
+                format!(
+                    "{max_step:?} s gives {n:e} sub-steps per tick of {dt:?} s, more than the limit of {MAX_SUBSTEPS} \
+                     (limits::MAX_SUBSTEPS); use at least {:?} s",
+                    dt / MAX_SUBSTEPS as f64
+                ),
+            ))
+        }
+    }
+
     /// `n` must be >= `min`.
     pub fn at_least(name: &str, n: usize, min: usize) -> Result<usize, ParamError> {
         if n >= min {

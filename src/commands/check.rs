@@ -8,14 +8,7 @@ use std::path::Path;
 pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
     let sim = Simulation::new(super::load(file, set)?);
     let d = sim.diagram();
-    outln!(
-        "{}: ok ({} blocks, {} wires, {} Hz, {} s)",
-        d.file,
-        d.blocks.len(),
-        d.wires.len(),
-        d.rate_hz,
-        d.duration_s
-    );
+    outln!("{}: ok ({} blocks, {} wires, {} Hz, {} s)", d.file, d.blocks.len(), d.wires.len(), d.rate_hz, d.duration_s);
     let groups = (0..d.blocks.len()).filter_map(|b| sim.fused_group(b)).max().map_or(0, |g| g + 1);
     outln!("native code: {} of {} blocks, in {groups} fused group(s)", sim.fused_blocks(), d.blocks.len());
     outln!("schedule:");

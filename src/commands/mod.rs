@@ -14,5 +14,26 @@ use std::path::Path;
 /// Loads and checks `file` with the `--set` overrides, as a printable error.
 pub fn load(file: &Path, set: &[String]) -> Result<Diagram, String> {
     let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-    diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(|e| e.to_string())
+    let d = diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(|e| e.to_string())?;
+    check_plots(file, &d)?;
+    Ok(d)
+}
+
+/// Refuses, before tick 0, a `plots:` section that `pa-graph plot` would refuse after the run.
+fn check_plots(file: &Path, d: &Diagram) -> Result<(), String> {
+    if d.plots.is_null() {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(file).map_err(|e| format!("error: cannot read {}: {e}", file.display()))?;
+    let figures = pa_graph::plot::spec::parse(&text, &file.display().to_string()).map_err(|e| e.to_string())?;
+    let max = pa_graph_engine::limits::MAX_NAME_LEN;
+    match figures.iter().find(|f| f.file.len() > max) {
+        Some(f) => Err(format!(
+            "error: invalid `plots:` section in {}: figure file `{}` is {} bytes long, more than the limit of {max}",
+            file.display(),
+            pa_graph_engine::limits::quote(&f.file),
+            f.file.len()
+        )),
+        None => Ok(()),
+    }
 }

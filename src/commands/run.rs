@@ -17,8 +17,9 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     let mut sim = Simulation::new(d);
     if let Some(s) = duration {
         if !(s.is_finite() && s > 0.0) {
-            return Err(format!("error: --duration must be a finite number of seconds > 0, got {s}"));
+            return Err(format!("error: --duration must be a finite number of seconds > 0, got {s:?}"));
         }
+        pa_graph_engine::limits::ticks(s, sim.diagram().rate_hz).map_err(|e| format!("error: --duration: {e}"))?;
         sim.set_duration(s);
     }
     sim.record_to(&path).map_err(|e| format!("error: {e}"))?;

@@ -8,5 +8,5 @@ mod cli;
 mod full_disk;
 mod interrupt;
 mod limits;
-mod messages;
+
 mod pipe;

@@ -71,6 +71,7 @@
 //! | `omega0` | 2 pi 0.3 | rad/s | initial frequency |
 //! | `max_step` | 0.001 | s | longest integration sub-step |
 
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -269,8 +270,9 @@ impl BlockKind for AfoBankBlock {
         check::positive("a", p.a)?;
         check::positive("eta", p.eta)?;
         check::at_least("m", p.m, 1)?;
+        check::at_most("m", p.m, limits::MAX_KERNELS, "limits::MAX_KERNELS")?;
         check::non_negative("omega0", p.omega0)?;
-        check::positive("max_step", p.max_step)?;
+        check::max_step("max_step", p.max_step, _ctx.dt)?;
         let cfg = AfoConfig { a: p.a, eta: p.eta, m: p.m, omega0: p.omega0, max_step: p.max_step };
         Ok(Self { core: AfoBank::new(cfg) })
     }

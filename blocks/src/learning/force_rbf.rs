@@ -36,6 +36,7 @@
 //! | `rls_p0` | 1 | 1 | initial and maximal inverse covariance |
 
 use super::basis::{KernelRls, PeriodicBasis};
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -110,6 +111,7 @@ impl BlockKind for ForceRbfBlock {
 
     fn build(p: ForceRbfParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
         check::at_least("n", p.n, 2)?;
+        check::at_most("n", p.n, limits::MAX_KERNELS, "limits::MAX_KERNELS")?;
         check::positive("h", p.h)?;
         if !(p.lambda > 0.0 && p.lambda <= 1.0) {
             return Err(ParamError::new("lambda", format!("must lie in (0, 1], got {}", p.lambda)));

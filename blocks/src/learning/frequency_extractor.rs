@@ -68,6 +68,7 @@
 //! | `p0` | 1e-4 (paper) | m^2 | variance threshold |
 
 use super::sliding_variance::SlidingVariance;
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -189,6 +190,7 @@ impl BlockKind for FrequencyExtractorBlock {
 
     fn build(p: FrequencyExtractorParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
         check::at_least("n_v", p.n_v, 2)?;
+        check::at_most("n_v", p.n_v, limits::MAX_WINDOW, "limits::MAX_WINDOW")?;
         check::positive("a_s", p.a_s)?;
         check::non_negative("p0", p.p0)?;
         check::non_negative("omega_floor", p.omega_floor)?;

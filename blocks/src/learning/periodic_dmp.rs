@@ -82,6 +82,7 @@
 
 use super::basis::{KernelRls, PeriodicBasis};
 use super::savgol::SavitzkyGolay;
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -335,6 +336,7 @@ impl BlockKind for PeriodicDmpBlock {
 
     fn build(p: PeriodicDmpParams, ctx: &BuildCtx) -> Result<Self, ParamError> {
         check::at_least("n", p.n, 2)?;
+        check::at_most("n", p.n, limits::MAX_KERNELS, "limits::MAX_KERNELS")?;
         check::positive("h", p.h)?;
         check::positive("a_y", p.a_y)?;
         check::positive("beta_y", p.beta_y)?;
@@ -344,7 +346,7 @@ impl BlockKind for PeriodicDmpBlock {
         check::positive("rls_p0", p.rls_p0)?;
         check::positive("filter_window", p.filter_window)?;
         check::positive("omega_min", p.omega_min)?;
-        check::positive("max_step", p.max_step)?;
+        check::max_step("max_step", p.max_step, ctx.dt)?;
         check::positive("dt", ctx.dt)?;
         let half_width = (p.filter_window / (2.0 * ctx.dt)).round();
         if !(3.0..=1e6).contains(&half_width) {

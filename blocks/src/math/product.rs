@@ -12,6 +12,7 @@
 
 use super::signal_type::{signal_type, Family};
 use pa_graph_engine::kernel::{Code, Lowered};
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -50,6 +51,7 @@ impl BlockKind for Product {
 
     fn build(p: ProductParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
         check::at_least("n", p.n, 1)?;
+        check::at_most("n", p.n, limits::MAX_KERNELS, "limits::MAX_KERNELS")?;
         Ok(Self { n: p.n, ty: signal_type(&p.r#type, p.width, Family::Real)? })
     }
 }

@@ -44,6 +44,9 @@ impl Family {
     }
 }
 
+/// Widest `type: vector` signal: as many `f64` as [`pa_graph_engine::limits::MAX_BLOCK_BYTES`] hold.
+const MAX_WIDTH: usize = pa_graph_engine::limits::MAX_BLOCK_BYTES / 8;
+
 /// The port type named by the parameters `type` (`ty`) and `width`, following
 /// the rule of this module. Errors name `type` or `width`.
 pub fn signal_type(ty: &str, width: Option<usize>, family: Family) -> Result<PortType, ParamError> {
@@ -58,6 +61,10 @@ pub fn signal_type(ty: &str, width: Option<usize>, family: Family) -> Result<Por
         _ => return Err(ParamError::new("type", format!("must be {}, got `{ty}`", family.names()))),
     };
     match (fixed, width) {
+        (None, Some(n)) if n > MAX_WIDTH => Err(ParamError::new(
+            "width",
+            format!("must be at most {MAX_WIDTH} (limits::MAX_BLOCK_BYTES of f64 values), got {n}"),
+        )),
         (None, Some(n)) if n >= 1 => Ok(PortType::Vector(n)),
         (None, Some(n)) => Err(ParamError::new("width", format!("must be at least 1, got {n}"))),
         (None, None) => Err(ParamError::new("width", "is required with `type: vector` (number of elements)")),

@@ -77,6 +77,7 @@ use super::dynamics::integrate::{ArmSim, Observation};
 use super::dynamics::kinematics::rotation_to_quaternion;
 use super::dynamics::model::Chain;
 use nalgebra::Vector3;
+use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -153,6 +154,7 @@ impl BlockKind for Robot {
         check::all_finite("handle_offset", &p.handle_offset)?;
         check::non_negative("joint_damping", p.joint_damping)?;
         check::at_least("substeps", p.substeps, 1)?;
+        check::at_most("substeps", p.substeps, limits::MAX_SUBSTEPS as usize, "limits::MAX_SUBSTEPS")?;
         check::all_finite("q0", &p.q0)?;
         let path = ctx.resolve(&p.urdf);
         let mut chain =

@@ -96,6 +96,14 @@ impl Diagram {
 /// Loads and checks the diagram in `path`.
 pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Diagram, DiagramError> {
     let file = path.display().to_string();
+    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    if size > crate::limits::MAX_DIAGRAM_BYTES {
+        return Err(DiagramError::new(
+            ErrorKind::MissingFile,
+            &file,
+            format!("the diagram is {size} bytes, more than the limit of {} bytes", crate::limits::MAX_DIAGRAM_BYTES),
+        ));
+    }
     let text = std::fs::read_to_string(path).map_err(|e| {
         DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}"))
             .help("check the path; diagrams live in `diagrams/`")
@@ -130,13 +138,46 @@ pub fn load_str(
         err.pos = pos;
         err
     })?;
+    // The rate sets every block's dt: refuse an absurd one before any block is built.
+    if let Some(rate) = root.get("rate").and_then(serde_yaml::Value::as_f64) {
+        if !(crate::limits::MIN_RATE_HZ..=crate::limits::MAX_RATE_HZ).contains(&rate) {
+            let m = crate::limits::ticks(1.0, rate).err().unwrap_or_default();
+            return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value("rate")));
+        }
+    }
+    let max = crate::limits::MAX_NAME_LEN;
+    let names = root.get("blocks").and_then(serde_yaml::Value::as_mapping).into_iter().flat_map(|m| m.keys());
+    if let Some(long) = names.filter_map(serde_yaml::Value::as_str).find(|n| n.len() > max) {
+        let m = format!(
+            "block name `{}` is {} bytes long, more than the limit of {max}",
+            crate::limits::quote(long),
+            long.len()
+        );
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.key(&format!("blocks/{long}"))));
+    }
     let mut overridden = BTreeMap::new();
     for o in overrides {
         o.apply(&mut root)?;
         overridden.insert(format!("blocks/{}/params/{}", o.block, o.param), o.text.clone());
     }
     let src = build::Source { file, marks: &marks, overridden: &overridden, base_dir };
-    build::build(&src, &root, registry)
+    let d = build::build(&src, &root, registry)?;
+    check_limits(&d, file, &marks)?;
+    Ok(d)
+}
+
+/// The [`crate::limits`] a built diagram must respect: ticks, name length.
+fn check_limits(d: &Diagram, file: &str, marks: &marks::Marks) -> Result<(), DiagramError> {
+    use crate::limits::{self, MAX_NAME_LEN};
+    if let Err(m) = limits::ticks(d.duration_s, d.rate_hz) {
+        let key = if (limits::MIN_RATE_HZ..=limits::MAX_RATE_HZ).contains(&d.rate_hz) { "duration" } else { "rate" };
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value(key)));
+    }
+    if d.name.len() > MAX_NAME_LEN {
+        let m = format!("`name` is {} bytes long, more than the limit of {MAX_NAME_LEN}", d.name.len());
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value("name")));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -48,7 +48,8 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<Recovered, RecordError> {
         .map_err(write_err)?;
     let mut complete = true;
     // Metadata records sit outside the chunks; stop at the first damaged record.
-    let records = LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into()).map_err(|e| malformed(mcap_detail(&e)))?;
+    let records = LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+        .map_err(|e| malformed(mcap_detail(&e)))?;
     for r in records {
         match r {
             Ok(Record::Metadata(m)) => out.write_metadata(&m).map_err(write_err)?,
@@ -61,7 +62,8 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<Recovered, RecordError> {
         }
     }
     let (mut messages, mut last_time_ns) = (0, None);
-    let stream = MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into()).map_err(|e| malformed(mcap_detail(&e)))?;
+    let stream = MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+        .map_err(|e| malformed(mcap_detail(&e)))?;
     for m in stream {
         match m {
             Ok(m) => {

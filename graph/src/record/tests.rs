@@ -283,7 +283,8 @@ fn a_write_error_raises_the_flag_and_recover_keeps_the_complete_seconds() {
     let frames = signals(&specs);
     let mut rec = Recorder::with_output(&path, Box::new(disk), &meta(), specs).unwrap();
     let mut failed_at = None;
-    for (tick, buf) in frames.iter().enumerate().cycle().take(20 * TICKS as usize).enumerate().map(|(k, (_, b))| (k, b)) {
+    for (tick, buf) in frames.iter().enumerate().cycle().take(20 * TICKS as usize).enumerate().map(|(k, (_, b))| (k, b))
+    {
         if rec.failed() {
             failed_at = Some(tick);
             break;
@@ -303,7 +304,10 @@ fn a_write_error_raises_the_flag_and_recover_keeps_the_complete_seconds() {
     let rec = read(&fixed).unwrap();
     assert_eq!(rec.meta, meta());
     let t_last = r.last_time_ns.unwrap() as f64 / 1e9;
-    assert!(t_last >= 1.0 - 1.0 / RATE_HZ && t_last <= failed_at as f64 / RATE_HZ, "recovered to {t_last} s, failed at tick {failed_at}");
+    assert!(
+        t_last >= 1.0 - 1.0 / RATE_HZ && t_last <= failed_at as f64 / RATE_HZ,
+        "recovered to {t_last} s, failed at tick {failed_at}"
+    );
     let x = rec.series("/a/x").unwrap();
     assert_eq!(x.times_ns[0], 0);
     assert_eq!(x.len() as u64, x.times_ns.last().map(|&t| (t as f64 * RATE_HZ / 1e9).round() as u64 + 1).unwrap());
