@@ -60,9 +60,17 @@ pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
     Ok(n as u64)
 }
 
+/// Longest error message (characters); a longer one (it quotes a huge value) is cut.
+pub const MAX_MESSAGE_CHARS: usize = 400;
+
 /// `text` cut to [`QUOTE_CHARS`] characters, with the full length said if it was cut.
 pub fn quote(text: &str) -> String {
-    match text.char_indices().nth(QUOTE_CHARS) {
+    cut(text, QUOTE_CHARS)
+}
+
+/// `text` cut to `max` characters, with the full length said if it was cut.
+pub fn cut(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
         None => text.to_string(),
         Some((i, _)) => format!("{}... ({} characters)", &text[..i], text.chars().count()),
     }

@@ -8,5 +8,6 @@ mod cli;
 mod full_disk;
 mod interrupt;
 mod limits;
+mod messages;
 
 mod pipe;

@@ -104,9 +104,23 @@ pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Re
             format!("the diagram is {size} bytes, more than the limit of {} bytes", crate::limits::MAX_DIAGRAM_BYTES),
         ));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}"))
-            .help("check the path; diagrams live in `diagrams/`")
+    let bytes = std::fs::read(path).map_err(|e| {
+        let help = if path.is_dir() {
+            "give the diagram's YAML file, not a folder"
+        } else {
+            "check the path; diagrams live in `diagrams/`"
+        };
+        DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}")).help(help)
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let col = String::from_utf8_lossy(&good[line_start..]).chars().count() + 1;
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let byte = e.as_bytes()[good.len()];
+        DiagramError::new(ErrorKind::Syntax, &file, format!("the diagram is not UTF-8 text: byte 0x{byte:02x} here"))
+            .at(Pos { line, col })
+            .help("save the file as UTF-8")
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_str(&text, &file, &base, registry, overrides)
@@ -121,6 +135,33 @@ pub fn load_str(
     registry: &Registry,
     overrides: &[Override],
 ) -> Result<Diagram, DiagramError> {
+    load_checked(text, file, base_dir, registry, overrides).map_err(|e| blame_overrides(e, overrides))
+}
+
+/// The error with its position inside the `--set` value it is about, and no field longer than
+/// [`crate::limits::MAX_MESSAGE_CHARS`] (a huge value is quoted, not echoed).
+fn blame_overrides(mut e: DiagramError, overrides: &[Override]) -> DiagramError {
+    if let Some(o) = overrides.iter().find(|o| e.pos.is_none() && e.file == o.label()) {
+        e.pos = Some(o.locate(e.port.as_deref().unwrap_or(&o.param)));
+    }
+    let cut = |s: &str| crate::limits::cut(s, crate::limits::MAX_MESSAGE_CHARS);
+    e.file = cut(&e.file);
+    e.message = cut(&e.message);
+    e.help = e.help.as_deref().map(cut);
+    e.block = e.block.as_deref().map(crate::limits::quote);
+    e.port = e.port.as_deref().map(crate::limits::quote);
+    e
+}
+
+fn load_checked(
+    text: &str,
+    file: &str,
+    base_dir: &Path,
+    registry: &Registry,
+    overrides: &[Override],
+) -> Result<Diagram, DiagramError> {
+    // A byte-order mark (editors on Windows write one) is not part of the YAML.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let marks = marks::mark(text).map_err(|e| {
         let kind = if e.path.is_some() { ErrorKind::DuplicateName } else { ErrorKind::Syntax };
         let mut err = DiagramError::new(kind, file, e.message).at(e.pos);
@@ -140,7 +181,8 @@ pub fn load_str(
     })?;
     // The rate sets every block's dt: refuse an absurd one before any block is built.
     if let Some(rate) = root.get("rate").and_then(serde_yaml::Value::as_f64) {
-        if !(crate::limits::MIN_RATE_HZ..=crate::limits::MAX_RATE_HZ).contains(&rate) {
+        let in_limits = (crate::limits::MIN_RATE_HZ..=crate::limits::MAX_RATE_HZ).contains(&rate);
+        if rate.is_finite() && rate > 0.0 && !in_limits {
             let m = crate::limits::ticks(1.0, rate).err().unwrap_or_default();
             return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value("rate")));
         }
@@ -158,7 +200,11 @@ pub fn load_str(
     let mut overridden = BTreeMap::new();
     for o in overrides {
         o.apply(&mut root)?;
-        overridden.insert(format!("blocks/{}/params/{}", o.block, o.param), o.text.clone());
+        let label = o.label();
+        let text = label.strip_prefix("--set ").unwrap_or(&label);
+        for sub in o.value_paths() {
+            overridden.insert(format!("blocks/{}/params/{}{sub}", o.block, o.param), text.to_string());
+        }
     }
     let src = build::Source { file, marks: &marks, overridden: &overridden, base_dir };
     let d = build::build(&src, &root, registry)?;

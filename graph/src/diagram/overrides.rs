@@ -1,6 +1,8 @@
 //! `--set block.param=value` command-line overrides.
 
 use super::error::{suggest, DiagramError, ErrorKind};
+use super::marks::{self, Pos};
+use crate::limits::quote;
 use serde_yaml::Value;
 
 /// One override of a block parameter.
@@ -20,33 +22,83 @@ impl Override {
     /// Parses `block.param=value`.
     pub fn parse(text: &str) -> Result<Self, DiagramError> {
         let err = |m: String| {
-            DiagramError::new(ErrorKind::BadOverride, &format!("--set {text}"), m)
+            DiagramError::new(ErrorKind::BadOverride, &format!("--set {}", quote(text)), m)
                 .help("write `--set block.param=value`, the value in YAML, e.g. `--set robot.q0=[0,0.5,0,-1,0,1,0]`")
         };
         let (lhs, rhs) = text.split_once('=').ok_or_else(|| err("missing `=`".into()))?;
-        let (block, param) = lhs.trim().split_once('.').ok_or_else(|| err(format!("`{lhs}` is not `block.param`")))?;
+        let (block, param) =
+            lhs.trim().split_once('.').ok_or_else(|| err(format!("`{}` is not `block.param`", quote(lhs))))?;
         if block.is_empty() || param.is_empty() {
-            return Err(err(format!("`{lhs}` is not `block.param`")));
+            return Err(err(format!("`{}` is not `block.param`", quote(lhs))));
         }
-        let value: Value = serde_yaml::from_str(rhs).map_err(|e| err(format!("value `{rhs}` is not YAML: {e}")))?;
+        let value: Value =
+            serde_yaml::from_str(rhs).map_err(|e| err(format!("value `{}` is not YAML: {e}", quote(rhs))))?;
         Ok(Self { block: block.to_string(), param: param.to_string(), value, text: text.to_string() })
+    }
+
+    /// How errors name the override: `--set block.param=value`, a long value cut.
+    pub fn label(&self) -> String {
+        format!("--set {}", quote(&self.text))
+    }
+
+    /// Paths of the value and of everything nested in it, relative to the parameter: `""`,
+    /// then `/0`, `/1/t`... (as [`marks::Marks`] numbers them), so that an error about any part
+    /// of the value is blamed on the override, not on the file.
+    pub fn value_paths(&self) -> Vec<String> {
+        fn walk(v: &Value, path: String, out: &mut Vec<String>) {
+            match v {
+                Value::Sequence(items) => {
+                    for (i, x) in items.iter().enumerate() {
+                        walk(x, format!("{path}/{i}"), out);
+                    }
+                }
+                Value::Mapping(m) => {
+                    for (k, x) in m {
+                        if let Some(k) = k.as_str() {
+                            walk(x, format!("{path}/{k}"), out);
+                        }
+                    }
+                }
+                _ => {}
+            }
+            out.push(path);
+        }
+        let mut out = Vec::new();
+        walk(&self.value, String::new(), &mut out);
+        out
+    }
+
+    /// Position (line 1, column in the whole `block.param=value` text) of the part of the value
+    /// that parameter path `param` names (`q0[2]`, `schedule[0].t`: as blocks report them).
+    pub fn locate(&self, param: &str) -> Pos {
+        let start = self.text.find('=').map_or(0, |i| self.text[..=i].chars().count());
+        let rhs = self.text.split_once('=').map_or("", |(_, r)| r);
+        let rel = param.strip_prefix(self.param.as_str()).unwrap_or("");
+        let rel = rel.replace(['.', '['], "/").replace(']', "");
+        let rel = rel.trim_start_matches('/');
+        let at = match marks::mark(rhs) {
+            Ok(m) if rel.is_empty() => m.value(""),
+            Ok(m) => m.key(rel),
+            Err(_) => Pos { line: 1, col: 1 },
+        };
+        if at.line > 1 {
+            return at; // a multi-line value: its own line and column
+        }
+        let lead = rhs.chars().take_while(|c| c.is_whitespace()).count();
+        Pos { line: 1, col: start + if rel.is_empty() { lead + 1 } else { at.col } }
     }
 
     /// Writes the value into the diagram tree.
     pub fn apply(&self, root: &mut Value) -> Result<(), DiagramError> {
         let blocks = root.get_mut("blocks").and_then(Value::as_mapping_mut);
         let Some(blocks) = blocks else {
-            return Err(DiagramError::new(
-                ErrorKind::BadOverride,
-                &format!("--set {}", self.text),
-                "the diagram has no blocks",
-            ));
+            return Err(DiagramError::new(ErrorKind::BadOverride, &self.label(), "the diagram has no blocks"));
         };
         let names: Vec<String> = blocks.keys().filter_map(|k| k.as_str().map(str::to_string)).collect();
         let Some(block) = blocks.get_mut(self.block.as_str()).and_then(Value::as_mapping_mut) else {
             return Err(DiagramError::new(
                 ErrorKind::BadOverride,
-                &format!("--set {}", self.text),
+                &self.label(),
                 format!("no block `{}` in the diagram", self.block),
             )
             .block(&self.block)
@@ -63,7 +115,7 @@ impl Override {
             }
             None => Err(DiagramError::new(
                 ErrorKind::BadOverride,
-                &format!("--set {}", self.text),
+                &self.label(),
                 format!("`params` of block `{}` is not a mapping", self.block),
             )
             .block(&self.block)),
