@@ -175,9 +175,10 @@ fn load_checked(
     })?;
     let mut root: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| {
         let pos = e.location().map(|l| Pos { line: l.line(), col: l.column() });
-        let mut err = DiagramError::new(ErrorKind::Syntax, file, e.to_string());
-        err.pos = pos;
-        err
+        match pos {
+            Some(p) => DiagramError::new(ErrorKind::Syntax, file, e.to_string()).at(p),
+            None => unlocated_syntax(text, file, &e.to_string()),
+        }
     })?;
     // The rate sets every block's dt: refuse an absurd one before any block is built.
     if let Some(rate) = root.get("rate").and_then(serde_yaml::Value::as_f64) {
@@ -210,6 +211,22 @@ fn load_checked(
     let d = build::build(&src, &root, registry)?;
     check_limits(&d, file, &marks)?;
     Ok(d)
+}
+
+/// A YAML error serde gives without a position: a second document is the usual one (a `---` or
+/// `...` line after the first content), located at its marker; anything else at the start.
+fn unlocated_syntax(text: &str, file: &str, message: &str) -> DiagramError {
+    let content = |l: &str| !l.trim().is_empty() && !l.trim_start().starts_with('#');
+    let first = text.lines().position(content).unwrap_or(0);
+    let marker = text.lines().enumerate().skip(first + 1).find(|(_, l)| l.starts_with("---") || l.starts_with("..."));
+    match marker {
+        Some((i, _)) => {
+            DiagramError::new(ErrorKind::Syntax, file, "a diagram is one YAML document, this line starts another")
+                .at(Pos { line: i + 1, col: 1 })
+                .help("remove the `---` or `...` line (or split the file)")
+        }
+        None => DiagramError::new(ErrorKind::Syntax, file, message).at(Pos { line: 1, col: 1 }),
+    }
 }
 
 /// The [`crate::limits`] a built diagram must respect: ticks, name length.
