@@ -18,6 +18,7 @@ pub mod diagram;
 pub mod dot;
 pub mod harness;
 pub mod kernel;
+pub mod limits;
 pub mod metrics;
 pub mod params;
 pub mod port;

@@ -18,16 +18,24 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     let mut sim = Simulation::new(d);
     if let Some(s) = duration {
         if !(s.is_finite() && s > 0.0) {
-            return Err(format!("error: --duration must be a finite number of seconds > 0, got {s}"));
+            return Err(format!("error: --duration must be a finite number of seconds > 0, got {s:?}"));
         }
+        pa_graph_engine::limits::ticks(s, sim.diagram().rate_hz).map_err(|e| format!("error: --duration: {e}"))?;
         sim.set_duration(s);
     }
     sim.record_to(&path).map_err(|e| format!("error: {e}"))?;
+    let interrupt = crate::interrupt::Interrupt::install()
+        .map_err(|e| format!("error: cannot install the SIGINT/SIGTERM handlers: {e}"))?;
     let bar = progress(&sim);
     let chunk = (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64;
     let start = Instant::now();
+    let mut stopped_by = None;
     let result = loop {
-        if sim.done() {
+        if sim.done() || sim.recording_failed() {
+            break Ok(());
+        }
+        if let Some(sig) = interrupt.received() {
+            stopped_by = Some(sig);
             break Ok(());
         }
         if let Err(e) = sim.run_ticks(chunk) {
@@ -41,8 +49,24 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let stats =
-        sim.finish().map_err(|e| format!("error: {e}"))?.unwrap_or(RecordStats { messages: 0, bytes: 0, stalls: 0 });
+    let stopped_at = format!("t = {} s (tick {} of {})", sim.time(), sim.tick_index(), sim.ticks_total());
+    let stats = sim.finish().map_err(|e| {
+        format!(
+            "error: {e}\n  the run stopped at {stopped_at}\n  help: if the file is incomplete, \
+             `pa-graph recover {} FIXED.mcap` rebuilds it from its complete chunks (all but the last simulated second)",
+            path.display()
+        )
+    })?;
+    let stats = stats.unwrap_or(RecordStats { messages: 0, bytes: 0, stalls: 0 });
+    if let Some(sig) = stopped_by {
+        errln!(
+            "interrupted by {} at {stopped_at}: the recording up to then is complete in {} ({} messages)",
+            crate::interrupt::name(sig),
+            path.display(),
+            stats.messages
+        );
+        std::process::exit(128 + sig);
+    }
     if let Err(e) = result {
         return Err(format!(
             "error: run stopped at t = {} s: {e}\n  the recording up to then is in {}",
@@ -52,9 +76,9 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
     }
     let report = Report::new(&sim, &path, wall, stats.messages, stats.stalls);
     if json {
-        println!("{}", report.to_json());
+        outln!("{}", report.to_json());
     } else {
-        print!("{}", report.to_text());
+        out!("{}", report.to_text());
     }
     Ok(report.passed())
 }

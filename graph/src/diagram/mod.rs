@@ -103,9 +103,31 @@ impl Diagram {
 /// Loads and checks the diagram in `path`.
 pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Diagram, DiagramError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}"))
-            .help("check the path; diagrams live in `diagrams/`")
+    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    if size > crate::limits::MAX_DIAGRAM_BYTES {
+        return Err(DiagramError::new(
+            ErrorKind::MissingFile,
+            &file,
+            format!("the diagram is {size} bytes, more than the limit of {} bytes", crate::limits::MAX_DIAGRAM_BYTES),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| {
+        let help = if path.is_dir() {
+            "give the diagram's YAML file, not a folder"
+        } else {
+            "check the path; diagrams live in `diagrams/`"
+        };
+        DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}")).help(help)
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let col = String::from_utf8_lossy(&good[line_start..]).chars().count() + 1;
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let byte = e.as_bytes()[good.len()];
+        DiagramError::new(ErrorKind::Syntax, &file, format!("the diagram is not UTF-8 text: byte 0x{byte:02x} here"))
+            .at(Pos { line, col })
+            .help("save the file as UTF-8")
     })?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_str(&text, &file, &base, registry, overrides)
@@ -120,6 +142,33 @@ pub fn load_str(
     registry: &Registry,
     overrides: &[Override],
 ) -> Result<Diagram, DiagramError> {
+    load_checked(text, file, base_dir, registry, overrides).map_err(|e| blame_overrides(e, overrides))
+}
+
+/// The error with its position inside the `--set` value it is about, and no field longer than
+/// [`crate::limits::MAX_MESSAGE_CHARS`] (a huge value is quoted, not echoed).
+fn blame_overrides(mut e: DiagramError, overrides: &[Override]) -> DiagramError {
+    if let Some(o) = overrides.iter().find(|o| e.pos.is_none() && e.file == o.label()) {
+        e.pos = Some(o.locate(e.port.as_deref().unwrap_or(&o.param)));
+    }
+    let cut = |s: &str| crate::limits::cut(s, crate::limits::MAX_MESSAGE_CHARS);
+    e.file = cut(&e.file);
+    e.message = cut(&e.message);
+    e.help = e.help.as_deref().map(cut);
+    e.block = e.block.as_deref().map(crate::limits::quote);
+    e.port = e.port.as_deref().map(crate::limits::quote);
+    e
+}
+
+fn load_checked(
+    text: &str,
+    file: &str,
+    base_dir: &Path,
+    registry: &Registry,
+    overrides: &[Override],
+) -> Result<Diagram, DiagramError> {
+    // A byte-order mark (editors on Windows write one) is not part of the YAML.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let marks = marks::mark(text).map_err(|e| {
         let kind = if e.path.is_some() { ErrorKind::DuplicateName } else { ErrorKind::Syntax };
         let mut err = DiagramError::new(kind, file, e.message).at(e.pos);
@@ -133,17 +182,72 @@ pub fn load_str(
     })?;
     let mut root: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| {
         let pos = e.location().map(|l| Pos { line: l.line(), col: l.column() });
-        let mut err = DiagramError::new(ErrorKind::Syntax, file, e.to_string());
-        err.pos = pos;
-        err
+        match pos {
+            Some(p) => DiagramError::new(ErrorKind::Syntax, file, e.to_string()).at(p),
+            None => unlocated_syntax(text, file, &e.to_string()),
+        }
     })?;
+    // The rate sets every block's dt: refuse an absurd one before any block is built.
+    if let Some(rate) = root.get("rate").and_then(serde_yaml::Value::as_f64) {
+        let in_limits = (crate::limits::MIN_RATE_HZ..=crate::limits::MAX_RATE_HZ).contains(&rate);
+        if rate.is_finite() && rate > 0.0 && !in_limits {
+            let m = crate::limits::ticks(1.0, rate).err().unwrap_or_default();
+            return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value("rate")));
+        }
+    }
+    let max = crate::limits::MAX_NAME_LEN;
+    let names = root.get("blocks").and_then(serde_yaml::Value::as_mapping).into_iter().flat_map(|m| m.keys());
+    if let Some(long) = names.filter_map(serde_yaml::Value::as_str).find(|n| n.len() > max) {
+        let m = format!(
+            "block name `{}` is {} bytes long, more than the limit of {max}",
+            crate::limits::quote(long),
+            long.len()
+        );
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.key(&format!("blocks/{long}"))));
+    }
     let mut overridden = BTreeMap::new();
     for o in overrides {
         o.apply(&mut root)?;
-        overridden.insert(format!("blocks/{}/params/{}", o.block, o.param), o.text.clone());
+        let label = o.label();
+        let text = label.strip_prefix("--set ").unwrap_or(&label);
+        for sub in o.value_paths() {
+            overridden.insert(format!("blocks/{}/params/{}{sub}", o.block, o.param), text.to_string());
+        }
     }
     let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir };
-    build::build(&src, &root, registry)
+    let d = build::build(&src, &root, registry)?;
+    check_limits(&d, file, &marks)?;
+    Ok(d)
+}
+
+/// A YAML error serde gives without a position: a second document is the usual one (a `---` or
+/// `...` line after the first content), located at its marker; anything else at the start.
+fn unlocated_syntax(text: &str, file: &str, message: &str) -> DiagramError {
+    let content = |l: &str| !l.trim().is_empty() && !l.trim_start().starts_with('#');
+    let first = text.lines().position(content).unwrap_or(0);
+    let marker = text.lines().enumerate().skip(first + 1).find(|(_, l)| l.starts_with("---") || l.starts_with("..."));
+    match marker {
+        Some((i, _)) => {
+            DiagramError::new(ErrorKind::Syntax, file, "a diagram is one YAML document, this line starts another")
+                .at(Pos { line: i + 1, col: 1 })
+                .help("remove the `---` or `...` line (or split the file)")
+        }
+        None => DiagramError::new(ErrorKind::Syntax, file, message).at(Pos { line: 1, col: 1 }),
+    }
+}
+
+/// The [`crate::limits`] a built diagram must respect: ticks, name length.
+fn check_limits(d: &Diagram, file: &str, marks: &marks::Marks) -> Result<(), DiagramError> {
+    use crate::limits::{self, MAX_NAME_LEN};
+    if let Err(m) = limits::ticks(d.duration_s, d.rate_hz) {
+        let key = if (limits::MIN_RATE_HZ..=limits::MAX_RATE_HZ).contains(&d.rate_hz) { "duration" } else { "rate" };
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value(key)));
+    }
+    if d.name.len() > MAX_NAME_LEN {
+        let m = format!("`name` is {} bytes long, more than the limit of {MAX_NAME_LEN}", d.name.len());
+        return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.value("name")));
+    }
+    Ok(())
 }
 
 /// Metrics and checks from outside a diagram file, added to it as if written in
