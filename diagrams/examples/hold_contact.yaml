@@ -26,7 +26,7 @@ blocks:
   robot:
     kind: robot
     params:
-      urdf: ../../robots/kuka_lwr4plus.urdf
+      urdf: builtin:kuka_lwr4plus
       # tip at (0.55, 0, 0.35) m, tool +z along the normal (dynamics::ik::solve from the default q0)
       q0: [-0.169556933782, -0.484264495029, 0.067609092278, 1.423265184141, 0.328833291586, -1.289438053395, 0.0]
     inputs:

@@ -6,6 +6,7 @@ pub mod ft_sensor;
 pub mod operator;
 pub mod robot;
 pub mod surface;
+pub mod urdf_source;
 
 use pa_graph_engine::Registry;
 

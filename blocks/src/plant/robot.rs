@@ -2,7 +2,8 @@
 //! tool) with rigid-body dynamics, gravity compensation, joint limits, viscous joint
 //! friction and penalty contact of the tool tip with a plane.
 //!
-//! The arm is read from a URDF (`urdf`, resolved against the diagram's folder): the
+//! The arm is read from a URDF (`urdf`: the built-in `builtin:kuka_lwr4plus`, compiled into
+//! the binary, or a file resolved against the diagram's folder): the
 //! revolute joints of the serial chain `base_link` -> `tip_link`, fixed links lumped
 //! ([`dynamics::model`](super::dynamics::model)). The pure core is
 //! [`ArmSim`].
@@ -56,7 +57,7 @@
 //! # Parameters
 //! | name | default | unit | meaning |
 //! |---|---|---|---|
-//! | `urdf` | `../robots/kuka_lwr4plus.urdf` | | URDF file, relative to the diagram's folder |
+//! | `urdf` | `builtin:kuka_lwr4plus` | | `builtin:<name>` ([`urdf_source::BUILTIN`](super::urdf_source::BUILTIN)) or a URDF file, relative to the diagram's folder |
 //! | `base_link` | `base_link` | | first link of the chain (fixed to the ground) |
 //! | `tip_link` | `tool_tip` | | last link of the chain: the tool tip |
 //! | `q0` | [`DEFAULT_Q0`] | rad | initial joint positions (the arm starts at rest) |
@@ -87,8 +88,8 @@ pub const DEFAULT_Q0: [f64; 7] = [0.0, -0.463942892078, 0.0, 1.420207792700, 0.0
 params! {
     /// Parameters of [`Robot`].
     pub struct RobotParams {
-        /// URDF file of the arm, relative to the diagram's folder.
-        urdf: String = "../robots/kuka_lwr4plus.urdf".to_string(), "";
+        /// The arm's URDF: `builtin:kuka_lwr4plus` (compiled in) or a file, relative to the diagram's folder.
+        urdf: String = super::urdf_source::DEFAULT.to_string(), "";
         /// Base link of the chain (fixed to the ground).
         base_link: String = "base_link".to_string(), "";
         /// Tip link of the chain: the tool tip (tool +z from flange to tip).
@@ -154,14 +155,14 @@ impl BlockKind for Robot {
         check::non_negative("joint_damping", p.joint_damping)?;
         check::at_least("substeps", p.substeps, 1)?;
         check::all_finite("q0", &p.q0)?;
-        let path = ctx.resolve(&p.urdf);
-        let mut chain =
-            Chain::from_urdf_file(&path, &p.base_link, &p.tip_link).map_err(|e| ParamError::new("urdf", e.0))?;
+        let urdf = super::urdf_source::load(&p.urdf, ctx).map_err(|e| ParamError::new("urdf", e))?;
+        let mut chain = Chain::from_urdf_str(&urdf.text, &urdf.source, &p.base_link, &p.tip_link)
+            .map_err(|e| ParamError::new("urdf", e.0))?;
         let n = chain.dof();
         if p.q0.len() != n {
             return Err(ParamError::new(
                 "q0",
-                format!("needs {n} values (one per joint of `{}`), got {}", path.display(), p.q0.len()),
+                format!("needs {n} values (one per joint of `{}`), got {}", urdf.source, p.q0.len()),
             ));
         }
         for (j, q) in chain.joints.iter().zip(&p.q0) {
@@ -515,7 +516,7 @@ mod tests {
         assert!((h.vec3("p") - Vector3::new(0.55, 0.0, 0.30)).norm() < 1e-9);
     }
 
-    /// The robot in a diagram next to `diagrams/`: the default URDF path resolves, and
+    /// The robot in a diagram of a folder that holds no URDF (the default is built in), and
     /// a table 1 mm above the tip pushes the tool up with about k d = 20 N from the first
     /// update on (the surface is a non-feedthrough input; after 1 ms the tool already
     /// moves up at ~7 mm/s, so the damper takes ~0.7 N off).
@@ -537,9 +538,8 @@ blocks:
     kind: robot
     inputs: {tau: tau.y, F_h: person.y, T_h: person.y, normal: normal.y, point: point.y, material: material.y}
 ";
-        let diagrams = Path::new(env!("CARGO_MANIFEST_DIR")).join("../diagrams");
-        let d =
-            load_str(text, "robot_table.yaml", &diagrams, &crate::registry(), &[]).unwrap_or_else(|e| panic!("{e}"));
+        let nowhere = Path::new("/nonexistent/folder");
+        let d = load_str(text, "robot_table.yaml", nowhere, &crate::registry(), &[]).unwrap_or_else(|e| panic!("{e}"));
         let mut sim = Simulation::new(d);
         sim.step().unwrap();
         assert_eq!(sim.value("robot.F_contact").unwrap(), &[0.0, 0.0, 0.0]);
