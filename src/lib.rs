@@ -2,4 +2,5 @@
 //! binary and the end-to-end tests.
 
 pub mod plot;
+pub mod provenance;
 pub mod summary;

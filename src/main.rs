@@ -19,7 +19,12 @@ enum Command {
     /// Run a diagram and record it to DIR/<name>.mcap.
     Run {
         /// The diagram (YAML).
-        file: PathBuf,
+        #[arg(required_unless_present = "from")]
+        file: Option<PathBuf>,
+        /// Rerun a recording's configuration (its diagram text, `--set`s and duration);
+        /// further `--set`s apply on top.
+        #[arg(long, value_name = "RUN.mcap", conflicts_with_all = ["file", "duration"])]
+        from: Option<PathBuf>,
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -67,7 +72,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, out, set, duration, json } => commands::run::run(&file, &out, &set, duration, json),
+        Command::Run { file, from, out, set, duration, json } => {
+            commands::run::config(file.as_deref(), from.as_deref(), &set, duration)
+                .and_then(|config| commands::run::run(&config, &out, json))
+        }
         Command::Check { file, set } => commands::check::check(&file, &set),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),

@@ -23,7 +23,7 @@ pub struct ParamDoc {
 }
 
 /// A parameter struct.
-pub trait Params: DeserializeOwned + Default + Clone + fmt::Debug + Send + 'static {
+pub trait Params: DeserializeOwned + serde::Serialize + Default + Clone + fmt::Debug + Send + 'static {
     /// Documentation of every field, in declaration order.
     fn docs() -> Vec<ParamDoc>;
 }

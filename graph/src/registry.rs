@@ -18,6 +18,20 @@ pub struct KindEntry {
     pub params: fn() -> Vec<ParamDoc>,
     /// Constructor.
     pub make: MakeFn,
+    /// The parameters with every default filled in, as JSON (for the recording's provenance).
+    pub resolve: ResolveFn,
+}
+
+/// The parameters of a block after defaults, from its YAML `params:` (`Null` when absent).
+pub type ResolveFn = fn(&serde_yaml::Value) -> Result<serde_json::Value, ParamError>;
+
+fn resolve<B: BlockKind>(value: &serde_yaml::Value) -> Result<serde_json::Value, ParamError> {
+    let params: B::Params = if value.is_null() {
+        B::Params::default()
+    } else {
+        serde_path_to_error::deserialize(value.clone()).map_err(deser_error)?
+    };
+    serde_json::to_value(&params).map_err(|e| ParamError::general(e.to_string()))
 }
 
 /// All block kinds a diagram may use, sorted by name.
@@ -63,7 +77,13 @@ impl Registry {
     pub fn add<B: BlockKind>(&mut self) -> &mut Self {
         self.kinds.insert(
             B::KIND,
-            KindEntry { kind: B::KIND, summary: B::SUMMARY, params: <B::Params as Params>::docs, make: make::<B> },
+            KindEntry {
+                kind: B::KIND,
+                summary: B::SUMMARY,
+                params: <B::Params as Params>::docs,
+                make: make::<B>,
+                resolve: resolve::<B>,
+            },
         );
         self
     }

@@ -11,7 +11,7 @@ use crate::block::{Block, Tick};
 use crate::diagram::Diagram;
 use crate::kernel::{Plan, Step};
 use crate::port::PortType;
-use crate::record::{ChannelSpec, RecordError, RecordMeta, RecordStats, Recorder};
+use crate::record::{ChannelSpec, Extras, RecordError, RecordMeta, RecordStats, Recorder, DEFAULT_QUEUE_SLOTS};
 use crate::signals::{Inputs, Outputs};
 use std::fmt;
 use std::ops::Range;
@@ -199,6 +199,11 @@ impl Simulation {
 
     /// Records the diagram's `record:` signals to the MCAP file `path` from the next tick on.
     pub fn record_to(&mut self, path: &Path) -> Result<(), RecordError> {
+        self.record_to_with(path, Extras::default())
+    }
+
+    /// [`Self::record_to`], writing `extras` too (provenance, attachments, derived channels).
+    pub fn record_to_with(&mut self, path: &Path, extras: Extras) -> Result<(), RecordError> {
         let d = &self.diagram;
         let channels = d
             .record
@@ -219,7 +224,7 @@ impl Simulation {
             duration_s: self.ticks_total as f64 * self.dt,
             plots: if d.plots.is_null() { String::new() } else { serde_yaml::to_string(&d.plots).unwrap_or_default() },
         };
-        self.recorder = Some(Recorder::create(path, &meta, channels)?);
+        self.recorder = Some(Recorder::with_extras(path, &meta, channels, DEFAULT_QUEUE_SLOTS, extras)?);
         Ok(())
     }
 

@@ -1,16 +1,34 @@
 //! `pa-graph run FILE`: simulate, record, summarise.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use pa_graph::provenance::Config;
 use pa_graph::summary::Summary;
-use pa_graph_engine::record::RecordStats;
+use pa_graph_engine::record::{Extras, RecordStats};
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs the diagram, records it to `out/<name>.mcap`, prints a summary.
-pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<(), String> {
-    let d = super::load(file, set)?;
+/// The configuration to run: diagram `file` with `set` and `duration`, or the one recorded
+/// in `from` (with `set` on top).
+pub fn config(
+    file: Option<&Path>,
+    from: Option<&Path>,
+    set: &[String],
+    duration: Option<f64>,
+) -> Result<Config, String> {
+    match (file, from) {
+        (_, Some(rec)) => Config::from_recording(rec, set),
+        (Some(file), None) => Config::from_file(file, set, duration),
+        (None, None) => Err("error: give a diagram file or --from RUN.mcap".into()),
+    }
+}
+
+/// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints a summary.
+pub fn run(config: &Config, out: &Path, json: bool) -> Result<(), String> {
+    let d = config.load(&pa_graph_blocks::registry())?;
+    let duration = config.duration;
+    let extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
     let path = out.join(format!("{}.mcap", d.name));
@@ -21,7 +39,7 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
         }
         sim.set_duration(s);
     }
-    sim.record_to(&path).map_err(|e| format!("error: {e}"))?;
+    sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
     let bar = progress(&sim);
     let chunk = (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64;
     let start = Instant::now();

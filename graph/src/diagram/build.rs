@@ -210,7 +210,16 @@ fn build_block(
     })?;
     let inputs = block.inputs();
     let outputs = block.outputs();
-    Ok(BlockInstance { name: name.to_string(), kind: kind.to_string(), pos: src.pos(&path), block, inputs, outputs })
+    let params = (entry.resolve)(&params).unwrap_or(serde_json::Value::Null);
+    Ok(BlockInstance {
+        name: name.to_string(),
+        kind: kind.to_string(),
+        pos: src.pos(&path),
+        block,
+        inputs,
+        outputs,
+        params,
+    })
 }
 
 fn connect(src: &Source, blocks_map: &Mapping, blocks: &[BlockInstance]) -> Result<Vec<Wire>, DiagramError> {

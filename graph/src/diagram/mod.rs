@@ -35,6 +35,8 @@ pub struct BlockInstance {
     pub inputs: Vec<InputPort>,
     /// Its output ports.
     pub outputs: Vec<OutputPort>,
+    /// Its parameters with every default filled in (JSON), as it was built.
+    pub params: serde_json::Value,
 }
 
 /// A wire from output `from = (block, port)` to input `to = (block, port)`.

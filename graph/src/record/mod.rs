@@ -13,6 +13,9 @@
 //! - log time = publish time = simulated time of the tick in ns, `round(tick * 1e9 / rate_hz)`
 //!   ([`time_ns`]); a channel is recorded on ticks where `tick % every == 0`;
 //! - a metadata record named `pa-graph` holds `diagram`, `rate_hz` and `duration_s`;
+//! - added: further metadata records, attachments and derived channels ([`Extras`]; `pa-graph
+//!   run` writes `pa-graph.provenance`, the robot's URDF and a Foxglove 3D scene); derived
+//!   channels have no `port_type` metadata, and [`read`] skips them;
 //! - zstd-compressed chunks of 1 MiB (uncompressed), with the full summary and indexes.
 //!
 //! The file depends only on the diagram and its values: two runs of the same diagram give
@@ -30,6 +33,7 @@
 
 mod channel;
 mod error;
+mod extras;
 mod json;
 mod queue;
 mod reader;
@@ -40,7 +44,8 @@ mod writer;
 
 pub use channel::{time_ns, ChannelSpec};
 pub use error::RecordError;
-pub use reader::{read, Recording, Series};
+pub use extras::{Attachment, DerivedChannel, Extras, Publisher};
+pub use reader::{read, read_metadata, Recording, Series};
 pub use recorder::{Recorder, DEFAULT_QUEUE_SLOTS};
 pub use writer::META_NAME;
 

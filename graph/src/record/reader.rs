@@ -138,7 +138,8 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
     let channels: BTreeMap<u16, _> = summary.channels.iter().map(|(id, c)| (*id, c.clone())).collect();
     let mut slot = BTreeMap::new();
     let mut series = Vec::with_capacity(channels.len());
-    for (id, c) in &channels {
+    // Derived channels (a 3D scene, the robot description) are not signals: no `port_type`.
+    for (id, c) in channels.iter().filter(|(_, c)| c.metadata.contains_key("port_type")) {
         if c.message_encoding != "json" {
             return Err(bad(format!("channel {} has message encoding {:?}, not json", c.topic, c.message_encoding)));
         }
@@ -153,8 +154,12 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
     }
     for message in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
         let message = message.map_err(mcap_err)?;
-        let s = slot.get(&message.channel.id).map(|&i| &mut series[i]);
-        let s = s.ok_or_else(|| bad(format!("message on channel {} missing from the summary", message.channel.id)))?;
+        if !channels.contains_key(&message.channel.id) {
+            return Err(bad(format!("message on channel {} missing from the summary", message.channel.id)));
+        }
+        let Some(s) = slot.get(&message.channel.id).map(|&i| &mut series[i]) else {
+            continue;
+        };
         let value =
             parse_value(&message.data).map_err(|e| bad(format!("{} at {} ns: {e}", s.topic, message.log_time)))?;
         s.times_ns.push(message.log_time);
@@ -163,6 +168,21 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
     }
     let index = series.iter().enumerate().map(|(i, s)| (s.topic.clone(), i)).collect();
     Ok(Recording { meta, series, index })
+}
+
+/// The metadata record `name` of the recording at `path` (`None` if it has none), e.g.
+/// `pa-graph.provenance`.
+pub fn read_metadata(path: &Path, name: &str) -> Result<Option<BTreeMap<String, String>>, RecordError> {
+    let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
+    let mcap_err = |e: mcap::McapError| bad(super::error::mcap_detail(&e));
+    let summary = mcap::read::Summary::read(&bytes)
+        .map_err(mcap_err)?
+        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    match summary.metadata_indexes.iter().find(|m| m.name == name) {
+        Some(index) => Ok(Some(mcap::read::metadata(&bytes, index).map_err(mcap_err)?.metadata)),
+        None => Ok(None),
+    }
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 
 use super::channel::{self, ChannelSpec};
 use super::error::RecordError;
+use super::extras::Extras;
 use super::queue::{frame_queue, FrameProducer, HEADER};
 use super::writer::{Sink, Written};
 use super::{RecordMeta, RecordStats};
@@ -68,9 +69,22 @@ impl Recorder {
         channels: Vec<ChannelSpec>,
         queue_slots: usize,
     ) -> Result<Self, RecordError> {
+        Self::with_extras(path, meta, channels, queue_slots, Extras::default())
+    }
+
+    /// [`with_queue`](Self::with_queue), writing `extras` too: metadata records and
+    /// attachments before the messages, derived channels made on the writer thread. Fails also
+    /// if a publisher reads a topic that is not recorded.
+    pub fn with_extras(
+        path: &Path,
+        meta: &RecordMeta,
+        channels: Vec<ChannelSpec>,
+        queue_slots: usize,
+        extras: Extras,
+    ) -> Result<Self, RecordError> {
         check_meta(path, meta)?;
         channel::validate(path, &channels)?;
-        let sink = Sink::create(path, meta, &channels)?;
+        let sink = Sink::create(path, meta, &channels, extras)?;
         let largest = HEADER + channels.iter().map(ChannelSpec::width).sum::<usize>();
         let (mut queue, consumer) = frame_queue(queue_slots.max(largest));
         let writer = thread::Builder::new()

@@ -8,6 +8,7 @@
 
 use super::channel::{time_ns, ChannelSpec};
 use super::error::RecordError;
+use super::extras::{Extras, Publisher};
 use super::json;
 use super::queue::{FrameConsumer, Pop};
 use super::RecordMeta;
@@ -44,6 +45,15 @@ pub(crate) struct Sink {
     json: String,
     messages: u64,
     non_finite: Option<(String, u64)>,
+    derived: Vec<Derived>,
+}
+
+/// A publisher with its channel ids, sequences and input channels.
+struct Derived {
+    publisher: Box<dyn Publisher>,
+    ids: Vec<u16>,
+    sequences: Vec<u32>,
+    inputs: Vec<usize>,
 }
 
 /// What the writer wrote.
@@ -66,7 +76,12 @@ fn create_file(path: &Path) -> Result<File, RecordError> {
 
 impl Sink {
     /// Creates the file and writes everything that precedes the messages.
-    pub(crate) fn create(path: &Path, meta: &RecordMeta, specs: &[ChannelSpec]) -> Result<Self, RecordError> {
+    pub(crate) fn create(
+        path: &Path,
+        meta: &RecordMeta,
+        specs: &[ChannelSpec],
+        extras: Extras,
+    ) -> Result<Self, RecordError> {
         let file = create_file(path)?;
         let write_err = |source: McapError| RecordError::Write { path: path.to_path_buf(), source };
         let options = WriteOptions::new()
@@ -81,6 +96,19 @@ impl Sink {
             ("plots".to_string(), meta.plots.clone()),
         ]);
         mcap.write_metadata(&Metadata { name: META_NAME.to_string(), metadata: fields }).map_err(write_err)?;
+        for (name, metadata) in extras.metadata {
+            mcap.write_metadata(&Metadata { name, metadata }).map_err(write_err)?;
+        }
+        for a in &extras.attachments {
+            let attachment = mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: a.name.clone(),
+                media_type: a.media_type.clone(),
+                data: std::borrow::Cow::Borrowed(&a.data),
+            };
+            mcap.attach(&attachment).map_err(write_err)?;
+        }
         let mut channels = Vec::with_capacity(specs.len());
         for spec in specs {
             let schema = json::schema(spec.ty);
@@ -100,6 +128,27 @@ impl Sink {
                 sequence: 0,
             });
         }
+        let mut derived = Vec::with_capacity(extras.publishers.len());
+        for publisher in extras.publishers {
+            let mut ids = Vec::new();
+            for c in publisher.channels() {
+                let schema_id =
+                    mcap.add_schema(&c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(write_err)?;
+                ids.push(mcap.add_channel(schema_id, &c.topic, "json", &BTreeMap::new()).map_err(write_err)?);
+            }
+            let mut inputs = Vec::new();
+            for topic in publisher.inputs() {
+                let Some(i) = specs.iter().position(|s| s.topic == topic) else {
+                    return Err(RecordError::Channel {
+                        path: path.to_path_buf(),
+                        topic,
+                        reason: "a derived channel reads it, but it is not recorded".into(),
+                    });
+                };
+                inputs.push(i);
+            }
+            derived.push(Derived { publisher, sequences: vec![0; ids.len()], ids, inputs });
+        }
         Ok(Self {
             path: path.to_path_buf(),
             mcap,
@@ -108,6 +157,7 @@ impl Sink {
             json: String::new(),
             messages: 0,
             non_finite: None,
+            derived,
         })
     }
 
@@ -117,8 +167,9 @@ impl Sink {
     }
 
     /// Writes one message per channel due on `tick`, in channel order.
-    fn write_frame(&mut self, tick: u64, mut values: &[f64]) -> Result<(), McapError> {
+    fn write_frame(&mut self, tick: u64, frame: &[f64]) -> Result<(), McapError> {
         let t = time_ns(tick, self.rate_hz);
+        let mut values = frame;
         for c in self.channels.iter_mut().filter(|c| tick.is_multiple_of(c.every)) {
             let (v, rest) = values.split_at(c.width);
             values = rest;
@@ -130,7 +181,37 @@ impl Sink {
             c.sequence = c.sequence.wrapping_add(1);
             self.messages += 1;
         }
+        if !self.derived.is_empty() {
+            self.write_derived(tick, t, frame)?;
+        }
         Ok(())
+    }
+
+    /// Lets every publisher whose inputs are all due on `tick` write its messages.
+    fn write_derived(&mut self, tick: u64, t: u64, frame: &[f64]) -> Result<(), McapError> {
+        let mut slices: Vec<Option<&[f64]>> = vec![None; self.channels.len()];
+        let mut at = 0;
+        for (i, c) in self.channels.iter().enumerate().filter(|(_, c)| tick.is_multiple_of(c.every)) {
+            slices[i] = Some(&frame[at..at + c.width]);
+            at += c.width;
+        }
+        let mut result = Ok(());
+        for d in &mut self.derived {
+            let Some(inputs) = d.inputs.iter().map(|&i| slices[i]).collect::<Option<Vec<&[f64]>>>() else {
+                continue;
+            };
+            let (mcap, messages) = (&mut self.mcap, &mut self.messages);
+            let (ids, sequences) = (&d.ids, &mut d.sequences);
+            d.publisher.publish(tick, t, &inputs, &mut |k, data| {
+                let header = MessageHeader { channel_id: ids[k], sequence: sequences[k], log_time: t, publish_time: t };
+                sequences[k] = sequences[k].wrapping_add(1);
+                *messages += 1;
+                if result.is_ok() {
+                    result = mcap.write_to_known_channel(&header, data);
+                }
+            });
+        }
+        result
     }
 
     /// The writer thread's body: writes frames until the queue is closed and empty, then the
