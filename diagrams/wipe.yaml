@@ -105,6 +105,7 @@ blocks:
 
 record:
   - {signal: robot.p, every: 10}
+  - {signal: robot.v, every: 10}           # read back by diagrams/examples/learn_from_recording.yaml
   - {signal: robot.quat, every: 10}
   - {signal: robot.limit, every: 10}
   - {signal: oscillators.omega, every: 10}
@@ -126,6 +127,7 @@ record:
   - {signal: rotation.p_d, every: 10}
   - {signal: rotation.F_d, every: 10}
   - {signal: supervisor.mode, every: 10}
+  - {signal: supervisor.hold, every: 10}   # read back by diagrams/examples/learn_from_recording.yaml
   - {signal: supervisor.p_ref, every: 10}
   - {signal: controller.F_e, every: 10}
   - {signal: tank.T, every: 10}
