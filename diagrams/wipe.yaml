@@ -132,6 +132,15 @@ record:
   - {signal: controller.F_e, every: 10}
   - {signal: tank.T, every: 10}
 
+# Foxglove 3D (src/foxglove): the arm's link frames on /tf, the surface and the F/T force on
+# /scene, the URDF on /robot_description, 50 times per simulated second. Open the recording
+# with docs/foxglove/wipe-layout.json.
+foxglove:
+  every: 20
+  robot: robot
+  surface: surface
+  force: ft.F_c
+
 plots:
   - file: fig4
     title: "Experiment 1 (the paper's Fig. 4)"

@@ -26,9 +26,10 @@ pub fn config(
 
 /// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints a summary.
 pub fn run(config: &Config, out: &Path, json: bool) -> Result<(), String> {
-    let d = config.load(&pa_graph_blocks::registry())?;
+    let mut d = config.load(&pa_graph_blocks::registry())?;
     let duration = config.duration;
-    let extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
+    let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
+    pa_graph::foxglove::add(&config.text, &mut d, &config.folder, &mut extras)?;
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
     let path = out.join(format!("{}.mcap", d.name));

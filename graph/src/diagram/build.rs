@@ -11,7 +11,7 @@ use serde_yaml::{Mapping, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-const TOP_KEYS: [&str; 7] = ["name", "description", "rate", "duration", "blocks", "record", "plots"];
+const TOP_KEYS: [&str; 8] = ["name", "description", "rate", "duration", "blocks", "record", "plots", "foxglove"];
 const BLOCK_KEYS: [&str; 4] = ["kind", "params", "inputs", "description"];
 
 /// Context of one build: the file name for errors, marks, and paths touched by `--set`.
