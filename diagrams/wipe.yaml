@@ -105,6 +105,7 @@ blocks:
 
 record:
   - {signal: robot.p, every: 10}
+  - {signal: robot.v, every: 10}           # read back by diagrams/examples/learn_from_recording.yaml
   - {signal: robot.quat, every: 10}
   - {signal: robot.limit, every: 10}
   - {signal: oscillators.omega, every: 10}
@@ -126,6 +127,7 @@ record:
   - {signal: rotation.p_d, every: 10}
   - {signal: rotation.F_d, every: 10}
   - {signal: supervisor.mode, every: 10}
+  - {signal: supervisor.hold, every: 10}   # read back by diagrams/examples/learn_from_recording.yaml
   - {signal: supervisor.p_ref, every: 10}
   - {signal: controller.F_e, every: 10}
   - {signal: tank.T, every: 10}
@@ -157,6 +159,15 @@ checks:
   - {metric: normal_error_rotated, max: 2.0}
   - {metric: plane_error_rotated, max: 0.002}
   - {metric: F_h_error, max: 1.0}
+
+# Foxglove 3D (src/foxglove): the arm's link frames on /tf, the surface and the F/T force on
+# /scene, the URDF on /robot_description, 50 times per simulated second. Open the recording
+# with docs/foxglove/wipe-layout.json.
+foxglove:
+  every: 20
+  robot: robot
+  surface: surface
+  force: ft.F_c
 
 plots:
   - file: fig4

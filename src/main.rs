@@ -23,7 +23,12 @@ enum Command {
     /// if a check failed).
     Run {
         /// The diagram (YAML).
-        file: PathBuf,
+        #[arg(required_unless_present = "from")]
+        file: Option<PathBuf>,
+        /// Rerun a recording's configuration (its diagram text, `--set`s and duration);
+        /// further `--set`s apply on top.
+        #[arg(long, value_name = "RUN.mcap", conflicts_with_all = ["file", "duration"])]
+        from: Option<PathBuf>,
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -79,8 +84,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, out, set, duration, json } => {
-            match commands::run::run(&file, &out, &set, duration, json) {
+        Command::Run { file, from, out, set, duration, json } => {
+            match commands::run::config(file.as_deref(), from.as_deref(), &set, duration)
+                .and_then(|config| commands::run::run(&config, &out, json))
+            {
                 Ok(false) => return ExitCode::from(pa_graph::report::CHECK_FAILED),
                 other => other.map(|_| ()),
             }

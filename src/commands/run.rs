@@ -1,17 +1,37 @@
 //! `pa-graph run FILE`: simulate, record, report the metrics and checks.
 
 use indicatif::{ProgressBar, ProgressStyle};
+use pa_graph::provenance::Config;
 use pa_graph::report::Report;
-use pa_graph_engine::record::RecordStats;
+use pa_graph_engine::record::{Extras, RecordStats};
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs the diagram, records it to `out/<name>.mcap`, prints its metrics and checks; returns
-/// whether every check passed.
-pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<bool, String> {
-    let d = super::load(file, set)?;
+/// The configuration to run: diagram `file` with `set` and `duration`, or the one recorded
+/// in `from` (with `set` on top).
+pub fn config(
+    file: Option<&Path>,
+    from: Option<&Path>,
+    set: &[String],
+    duration: Option<f64>,
+) -> Result<Config, String> {
+    match (file, from) {
+        (_, Some(rec)) => Config::from_recording(rec, set),
+        (Some(file), None) => Config::from_file(file, set, duration),
+        (None, None) => Err("error: give a diagram file or --from RUN.mcap".into()),
+    }
+}
+
+/// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints its
+/// metrics and checks; returns whether every check passed.
+pub fn run(config: &Config, out: &Path, json: bool) -> Result<bool, String> {
+    let mut d = config.load(&pa_graph_blocks::registry())?;
+    super::check_plots(&config.text, &config.file, &d)?;
+    let duration = config.duration;
+    let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
+    pa_graph::foxglove::add(&config.text, &mut d, &config.folder, &mut extras)?;
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
     let path = out.join(format!("{}.mcap", d.name));
@@ -23,7 +43,7 @@ pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json:
         pa_graph_engine::limits::ticks(s, sim.diagram().rate_hz).map_err(|e| format!("error: --duration: {e}"))?;
         sim.set_duration(s);
     }
-    sim.record_to(&path).map_err(|e| format!("error: {e}"))?;
+    sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
     let interrupt = crate::interrupt::Interrupt::install()
         .map_err(|e| format!("error: cannot install the SIGINT/SIGTERM handlers: {e}"))?;
     let bar = progress(&sim);

@@ -12,8 +12,8 @@ use serde_yaml::{Mapping, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-const TOP_KEYS: [&str; 9] =
-    ["name", "description", "rate", "duration", "blocks", "record", "plots", "metrics", "checks"];
+const TOP_KEYS: [&str; 10] =
+    ["name", "description", "rate", "duration", "blocks", "record", "plots", "metrics", "checks", "foxglove"];
 const BLOCK_KEYS: [&str; 4] = ["kind", "params", "inputs", "description"];
 
 /// Context of one build: the file name for errors, marks, and paths touched by `--set`.
@@ -217,7 +217,16 @@ fn build_block(
     })?;
     let inputs = block.inputs();
     let outputs = block.outputs();
-    Ok(BlockInstance { name: name.to_string(), kind: kind.to_string(), pos: src.pos(&path), block, inputs, outputs })
+    let params = (entry.resolve)(&params).unwrap_or(serde_json::Value::Null);
+    Ok(BlockInstance {
+        name: name.to_string(),
+        kind: kind.to_string(),
+        pos: src.pos(&path),
+        block,
+        inputs,
+        outputs,
+        params,
+    })
 }
 
 fn connect(src: &Source, blocks_map: &Mapping, blocks: &[BlockInstance]) -> Result<Vec<Wire>, DiagramError> {

@@ -3,6 +3,7 @@
 
 use super::channel::{self, ChannelSpec};
 use super::error::RecordError;
+use super::extras::Extras;
 use super::queue::{frame_queue, FrameProducer, HEADER};
 #[cfg(test)]
 use super::writer::Output;
@@ -73,10 +74,23 @@ impl Recorder {
         channels: Vec<ChannelSpec>,
         queue_slots: usize,
     ) -> Result<Self, RecordError> {
+        Self::with_extras(path, meta, channels, queue_slots, Extras::default())
+    }
+
+    /// [`with_queue`](Self::with_queue), writing `extras` too: metadata records and
+    /// attachments before the messages, derived channels made on the writer thread. Fails also
+    /// if a publisher reads a topic that is not recorded.
+    pub fn with_extras(
+        path: &Path,
+        meta: &RecordMeta,
+        channels: Vec<ChannelSpec>,
+        queue_slots: usize,
+        extras: Extras,
+    ) -> Result<Self, RecordError> {
         check_meta(path, meta)?;
         channel::validate(path, &channels)?;
         let failed = Arc::new(AtomicBool::new(false));
-        let sink = Sink::create(path, meta, &channels, failed.clone())?;
+        let sink = Sink::create(path, meta, &channels, extras, failed.clone())?;
         Self::start(path, sink, channels, queue_slots, failed)
     }
 
@@ -91,7 +105,7 @@ impl Recorder {
         check_meta(path, meta)?;
         channel::validate(path, &channels)?;
         let failed = Arc::new(AtomicBool::new(false));
-        let sink = Sink::with_output(path, output, meta, &channels, failed.clone())?;
+        let sink = Sink::with_output(path, output, meta, &channels, Extras::default(), failed.clone())?;
         Self::start(path, sink, channels, DEFAULT_QUEUE_SLOTS, failed)
     }
 

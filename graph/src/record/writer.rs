@@ -8,6 +8,7 @@
 
 use super::channel::{time_ns, ChannelSpec};
 use super::error::RecordError;
+use super::extras::{Extras, Publisher};
 use super::json;
 use super::queue::{FrameConsumer, Pop};
 use super::RecordMeta;
@@ -64,6 +65,15 @@ pub(crate) struct Sink {
     json: String,
     messages: u64,
     non_finite: Option<(String, u64)>,
+    derived: Vec<Derived>,
+}
+
+/// A publisher with its channel ids, sequences and input channels.
+struct Derived {
+    publisher: Box<dyn Publisher>,
+    ids: Vec<u16>,
+    sequences: Vec<u32>,
+    inputs: Vec<usize>,
 }
 
 /// What the writer wrote.
@@ -90,10 +100,11 @@ impl Sink {
         path: &Path,
         meta: &RecordMeta,
         specs: &[ChannelSpec],
+        extras: Extras,
         failed: Arc<AtomicBool>,
     ) -> Result<Self, RecordError> {
         let file = create_file(path)?;
-        Self::with_output(path, Box::new(file), meta, specs, failed)
+        Self::with_output(path, Box::new(file), meta, specs, extras, failed)
     }
 
     /// [`create`](Self::create) onto `output` instead of a new file (`path` names it in errors).
@@ -102,6 +113,7 @@ impl Sink {
         output: Box<dyn Output>,
         meta: &RecordMeta,
         specs: &[ChannelSpec],
+        extras: Extras,
         failed: Arc<AtomicBool>,
     ) -> Result<Self, RecordError> {
         let file = output;
@@ -118,6 +130,19 @@ impl Sink {
             ("plots".to_string(), meta.plots.clone()),
         ]);
         mcap.write_metadata(&Metadata { name: META_NAME.to_string(), metadata: fields }).map_err(write_err)?;
+        for (name, metadata) in extras.metadata {
+            mcap.write_metadata(&Metadata { name, metadata }).map_err(write_err)?;
+        }
+        for a in &extras.attachments {
+            let attachment = mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: a.name.clone(),
+                media_type: a.media_type.clone(),
+                data: std::borrow::Cow::Borrowed(&a.data),
+            };
+            mcap.attach(&attachment).map_err(write_err)?;
+        }
         let mut channels = Vec::with_capacity(specs.len());
         for spec in specs {
             let schema = json::schema(spec.ty);
@@ -137,6 +162,27 @@ impl Sink {
                 sequence: 0,
             });
         }
+        let mut derived = Vec::with_capacity(extras.publishers.len());
+        for publisher in extras.publishers {
+            let mut ids = Vec::new();
+            for c in publisher.channels() {
+                let schema_id =
+                    mcap.add_schema(&c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(write_err)?;
+                ids.push(mcap.add_channel(schema_id, &c.topic, "json", &BTreeMap::new()).map_err(write_err)?);
+            }
+            let mut inputs = Vec::new();
+            for topic in publisher.inputs() {
+                let Some(i) = specs.iter().position(|s| s.topic == topic) else {
+                    return Err(RecordError::Channel {
+                        path: path.to_path_buf(),
+                        topic,
+                        reason: "a derived channel reads it, but it is not recorded".into(),
+                    });
+                };
+                inputs.push(i);
+            }
+            derived.push(Derived { publisher, sequences: vec![0; ids.len()], ids, inputs });
+        }
         Ok(Self {
             path: path.to_path_buf(),
             mcap,
@@ -147,6 +193,7 @@ impl Sink {
             json: String::new(),
             messages: 0,
             non_finite: None,
+            derived,
         })
     }
 
@@ -156,11 +203,12 @@ impl Sink {
     }
 
     /// Writes one message per channel due on `tick`, in channel order.
-    fn write_frame(&mut self, tick: u64, mut values: &[f64]) -> Result<(), McapError> {
+    fn write_frame(&mut self, tick: u64, frame: &[f64]) -> Result<(), McapError> {
         if tick > 0 && tick.is_multiple_of(self.ticks_per_chunk) {
             self.mcap.flush()?; // closes the chunk of the past second and writes it to the file
         }
         let t = time_ns(tick, self.rate_hz);
+        let mut values = frame;
         for c in self.channels.iter_mut().filter(|c| tick.is_multiple_of(c.every)) {
             let (v, rest) = values.split_at(c.width);
             values = rest;
@@ -172,7 +220,37 @@ impl Sink {
             c.sequence = c.sequence.wrapping_add(1);
             self.messages += 1;
         }
+        if !self.derived.is_empty() {
+            self.write_derived(tick, t, frame)?;
+        }
         Ok(())
+    }
+
+    /// Lets every publisher whose inputs are all due on `tick` write its messages.
+    fn write_derived(&mut self, tick: u64, t: u64, frame: &[f64]) -> Result<(), McapError> {
+        let mut slices: Vec<Option<&[f64]>> = vec![None; self.channels.len()];
+        let mut at = 0;
+        for (i, c) in self.channels.iter().enumerate().filter(|(_, c)| tick.is_multiple_of(c.every)) {
+            slices[i] = Some(&frame[at..at + c.width]);
+            at += c.width;
+        }
+        let mut result = Ok(());
+        for d in &mut self.derived {
+            let Some(inputs) = d.inputs.iter().map(|&i| slices[i]).collect::<Option<Vec<&[f64]>>>() else {
+                continue;
+            };
+            let (mcap, messages) = (&mut self.mcap, &mut self.messages);
+            let (ids, sequences) = (&d.ids, &mut d.sequences);
+            d.publisher.publish(tick, t, &inputs, &mut |k, data| {
+                let header = MessageHeader { channel_id: ids[k], sequence: sequences[k], log_time: t, publish_time: t };
+                sequences[k] = sequences[k].wrapping_add(1);
+                *messages += 1;
+                if result.is_ok() {
+                    result = mcap.write_to_known_channel(&header, data);
+                }
+            });
+        }
+        result
     }
 
     /// The writer thread's body: writes frames until the queue is closed and empty, then the
