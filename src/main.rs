@@ -40,6 +40,9 @@ enum Command {
         /// Override a parameter: block.param=value.
         #[arg(long = "set", value_name = "BLOCK.PARAM=VALUE")]
         set: Vec<String>,
+        /// Print errors as JSON (`{"errors": [...]}`), for editors and CI.
+        #[arg(long)]
+        json: bool,
     },
     /// Print the diagram as Graphviz DOT (render with `dot -Tsvg`).
     Graph {
@@ -68,7 +71,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run { file, out, set, duration, json } => commands::run::run(&file, &out, &set, duration, json),
-        Command::Check { file, set } => commands::check::check(&file, &set),
+        Command::Check { file, set, json } => commands::check::check(&file, &set, json),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),
         Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),

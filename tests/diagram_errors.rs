@@ -161,3 +161,65 @@ fn the_cli_reports_errors_without_panicking() {
         assert!(!stderr.contains("panicked"), "{f}: {stderr}");
     }
 }
+
+/// The common mistakes: each error names what is wrong in plain words and says how to fix it.
+#[test]
+fn common_mistakes_get_hints() {
+    expect("mistake_indent.yaml", ErrorKind::Syntax, Some(7), None, None, &["bad indentation", "column 3 (2 spaces)"]);
+    expect(
+        "mistake_dedent.yaml",
+        ErrorKind::Schema,
+        Some(9),
+        Some("g"),
+        None,
+        &["block level", "indent `inputs:` to column 5"],
+    );
+    expect("mistake_portlevel.yaml", ErrorKind::Schema, Some(9), Some("g"), Some("u"), &["indent it under `inputs:`"]);
+    expect(
+        "mistake_scalar.yaml",
+        ErrorKind::BadParam,
+        Some(9),
+        Some("f"),
+        Some("tau"),
+        &["must be a number or a list of numbers, got `fast`"],
+    );
+    expect("mistake_units.yaml", ErrorKind::UnitMismatch, Some(12), Some("normal"), Some("F_c"), &["[N]", "[m]"]);
+    expect(
+        "syntax.yaml",
+        ErrorKind::Syntax,
+        Some(8),
+        None,
+        None,
+        &["unclosed `{` (opened on line 7)", "7:13: this `{` is never closed"],
+    );
+}
+
+#[test]
+fn independent_errors_are_reported_together() {
+    let err = load_file(&broken("mistake_two.yaml"), &pa_graph_blocks::registry(), &[]).err().expect("an error");
+    let all: Vec<_> = err.all().map(|e| (e.kind, e.pos.map(|p| p.line))).collect();
+    // the unknown kind, the unknown parameter and the missing output of `g`, in file order;
+    // `h`'s wire from `g` is not blamed on `g`'s failure
+    assert_eq!(all, [(ErrorKind::UnknownKind, Some(6)), (ErrorKind::BadParam, Some(9))], "{err}");
+    assert!(err.to_string().ends_with("2 errors"), "{err}");
+}
+
+#[test]
+fn the_cli_shows_snippets_and_json() {
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_pa-graph")).arg("check").arg(broken("unknown_kind.yaml")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("    kind: gian") && stderr.contains("──┬─"), "the source line and a caret: {stderr}");
+    assert!(!stderr.contains('\u{1b}'), "no colour off a terminal: {stderr}");
+    let out = Command::new(env!("CARGO_BIN_EXE_pa-graph"))
+        .args(["check", "--json"])
+        .arg(broken("mistake_two.yaml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let j: serde_json::Value = serde_json::from_slice(&out.stderr).expect("JSON on stderr");
+    let errors = j["errors"].as_array().expect("a list");
+    assert_eq!(errors.len(), 2, "{j}");
+    assert_eq!((errors[0]["code"].as_str(), errors[0]["line"].as_u64()), (Some("unknown-kind"), Some(6)));
+    assert_eq!((errors[1]["block"].as_str(), errors[1]["port"].as_str()), (Some("g"), Some("kk")));
+}

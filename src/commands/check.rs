@@ -5,8 +5,8 @@ use std::path::Path;
 
 /// Checks the diagram and prints its schedule, one block per line, with the
 /// fused group (native code) each block runs in, if any.
-pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
-    let sim = Simulation::new(super::load(file, set)?);
+pub fn check(file: &Path, set: &[String], json: bool) -> Result<(), String> {
+    let sim = Simulation::new(super::load_as(file, set, json)?);
     let d = sim.diagram();
     println!(
         "{}: ok ({} blocks, {} wires, {} Hz, {} s)",

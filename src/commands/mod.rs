@@ -12,6 +12,20 @@ use std::path::Path;
 
 /// Loads and checks `file` with the `--set` overrides, as a printable error.
 pub fn load(file: &Path, set: &[String]) -> Result<Diagram, String> {
-    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-    diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(|e| e.to_string())
+    load_as(file, set, false)
+}
+
+/// [`load`], with every error as a report with the source line and a caret
+/// (in colour on a terminal), or as JSON (`{"errors": [...]}`) if `json`.
+pub fn load_as(file: &Path, set: &[String], json: bool) -> Result<Diagram, String> {
+    let show = |e: diagram::DiagramError| {
+        if json {
+            diagram::report::to_json(&e).to_string()
+        } else {
+            use std::io::IsTerminal;
+            diagram::report::render(&e, std::io::stderr().is_terminal()).trim_end().to_string()
+        }
+    };
+    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(show)?;
+    diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(show)
 }

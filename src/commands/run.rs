@@ -10,7 +10,7 @@ use std::time::Instant;
 
 /// Runs the diagram, records it to `out/<name>.mcap`, prints a summary.
 pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<(), String> {
-    let d = super::load(file, set)?;
+    let d = super::load_as(file, set, json)?;
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
     let path = out.join(format!("{}.mcap", d.name));

@@ -3,12 +3,14 @@
 
 use super::error::{suggest, DiagramError, ErrorKind};
 use super::marks::{Marks, Pos};
+use super::plain;
 use super::schedule::{schedule, Edge};
 use super::{BlockInstance, Diagram, Probe, Wire};
 use crate::block::BuildCtx;
+use crate::params::ParamError;
 use crate::registry::Registry;
 use serde_yaml::{Mapping, Value};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 const TOP_KEYS: [&str; 7] = ["name", "description", "rate", "duration", "blocks", "record", "plots"];
@@ -71,22 +73,32 @@ fn positive_number(src: &Source, root: &Mapping, key: &str, default: Option<f64>
     }
 }
 
-fn check_keys(src: &Source, map: &Mapping, path: &str, allowed: &[&str], what: &str) -> Result<(), DiagramError> {
+/// Every key of `map` not in `allowed`, as errors (with a suggestion).
+fn check_keys(src: &Source, map: &Mapping, path: &str, allowed: &[&str], what: &str) -> Vec<DiagramError> {
+    let mut errs = Vec::new();
     for k in map.keys() {
         let k = as_str_key(k);
         if !allowed.contains(&k.as_str()) {
             let p = if path.is_empty() { k.clone() } else { format!("{path}/{k}") };
-            return Err(src.err(ErrorKind::Schema, &p, format!("unknown key `{k}` in {what}")).help(suggest(
+            errs.push(src.err(ErrorKind::Schema, &p, format!("unknown key `{k}` in {what}")).help(suggest(
                 "keys",
                 &k,
                 allowed.iter().copied(),
             )));
         }
     }
-    Ok(())
+    errs
 }
 
-/// Builds the diagram from its YAML tree.
+/// Errors sorted in file order (errors without a position, e.g. `--set`, first).
+fn in_file_order(mut errs: Vec<DiagramError>) -> DiagramError {
+    errs.sort_by_key(|e| e.pos.map(|p| (p.line, p.col)));
+    DiagramError::collect(errs).unwrap_or_else(|| DiagramError::new(ErrorKind::Schema, "", "no error"))
+}
+
+/// Builds the diagram from its YAML tree. Independent errors are all reported
+/// (the first carries the others in [`DiagramError::also`]); a block that fails
+/// to build hides the errors of wires to and from it.
 pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<Diagram, DiagramError> {
     let Some(top) = root.as_mapping() else {
         return Err(src.err(
@@ -95,44 +107,84 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
             "a diagram is a YAML mapping with `name`, `rate`, `duration`, `blocks`",
         ));
     };
-    check_keys(src, top, "", &TOP_KEYS, "the diagram")?;
+    let mut errs = check_keys(src, top, "", &TOP_KEYS, "the diagram");
     let name = match top.get("name") {
         Some(Value::String(s)) if !s.is_empty() && s.chars().all(|c| c.is_alphanumeric() || "_-".contains(c)) => {
             s.clone()
         }
         Some(v) => {
-            return Err(src.err_value(
+            errs.push(src.err_value(
                 ErrorKind::Schema,
                 "name",
                 format!("`name` must be a word of letters, digits, `_` or `-`, got {}", as_str_key(v)),
-            ))
+            ));
+            String::new()
         }
         None => {
             Path::new(src.file).file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "diagram".into())
         }
     };
-    let rate_hz = positive_number(src, top, "rate", None)?;
-    let duration_s = positive_number(src, top, "duration", None)?;
+    let mut number = |key: &str| {
+        positive_number(src, top, key, None).unwrap_or_else(|e| {
+            errs.push(e);
+            1.0
+        })
+    };
+    let rate_hz = number("rate");
+    let duration_s = number("duration");
     let description = top.get("description").and_then(Value::as_str).map(str::to_string);
     let ctx = BuildCtx { dt: 1.0 / rate_hz, base_dir: src.base_dir.to_path_buf() };
 
     let Some(blocks_map) = top.get("blocks").and_then(Value::as_mapping) else {
-        return Err(src
-            .err(ErrorKind::Schema, "blocks", "`blocks` must be a mapping of block name to block")
-            .help("blocks:\n    my_gain: {kind: gain, params: {k: 2}, inputs: {u: src.y}}"));
+        errs.push(
+            src.err(ErrorKind::Schema, "blocks", "`blocks` must be a mapping of block name to block")
+                .help("blocks:\n    my_gain: {kind: gain, params: {k: 2}, inputs: {u: src.y}}"),
+        );
+        return Err(in_file_order(errs));
     };
     let mut blocks = Vec::with_capacity(blocks_map.len());
+    let mut failed = BTreeSet::new();
+    let mut previous: Option<String> = None;
     for (k, spec) in blocks_map {
-        blocks.push(build_block(src, registry, &ctx, &as_str_key(k), spec)?);
+        let name = as_str_key(k);
+        if let (true, Some(prev)) = (BLOCK_KEYS.contains(&name.as_str()), previous.as_deref()) {
+            // `inputs:` (or `params:`...) dedented to block level, under the block before it
+            let col = src.pos(&format!("blocks/{prev}/kind")).col;
+            errs.push(
+                src.err(
+                    ErrorKind::Schema,
+                    &format!("blocks/{name}"),
+                    format!("`{name}:` is at block level, so it reads as a block named `{name}`"),
+                )
+                .block(prev)
+                .help(format!(
+                    "it belongs to block `{prev}`: indent `{name}:` to column {col}, under `{prev}:` like its `kind:`"
+                )),
+            );
+            blocks.retain(|b: &BlockInstance| b.name != prev);
+            failed.insert(prev.to_string());
+            continue;
+        }
+        match build_block(src, registry, &ctx, &name, spec) {
+            Ok(b) => blocks.push(b),
+            Err(e) => {
+                errs.extend(e);
+                failed.insert(name.clone());
+            }
+        }
+        previous = Some(name);
     }
-    let wires = connect(src, blocks_map, &blocks)?;
+    let wires = connect(src, blocks_map, &blocks, &failed, &mut errs);
+    let record = record(src, top.get("record"), &blocks, &failed, &mut errs);
+    if !errs.is_empty() {
+        return Err(in_file_order(errs));
+    }
     let edges: Vec<Edge> = wires
         .iter()
         .filter(|w| blocks[w.to.0].inputs[w.to.1].feedthrough)
         .map(|w| Edge { from: w.from.0, from_port: w.from.1, to: w.to.0, to_port: w.to.1 })
         .collect();
     let order = schedule(blocks.len(), &edges).map_err(|cycle| loop_error(src, &blocks, &cycle))?;
-    let record = record(src, top.get("record"), &blocks)?;
     Ok(Diagram {
         name,
         description,
@@ -153,53 +205,67 @@ fn build_block(
     ctx: &BuildCtx,
     name: &str,
     spec: &Value,
-) -> Result<BlockInstance, DiagramError> {
+) -> Result<BlockInstance, Vec<DiagramError>> {
     let path = format!("blocks/{name}");
     if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || c == '_') {
-        return Err(src
+        return Err(vec![src
             .err(ErrorKind::Schema, &path, format!("block name `{name}` must be letters, digits and `_`"))
-            .block(name));
+            .block(name)]);
     }
     let Some(map) = spec.as_mapping() else {
-        return Err(src
+        return Err(vec![src
             .err_value(ErrorKind::Schema, &path, format!("block `{name}` must be a mapping with `kind`"))
-            .block(name));
+            .block(name)
+            .help("write `name: {kind: <kind>, params: {...}, inputs: {...}}` or one key per line, indented under the name")]);
     };
-    check_keys(src, map, &path, &BLOCK_KEYS, &format!("block `{name}`")).map_err(|e| e.block(name))?;
     let Some(kind) = map.get("kind").and_then(Value::as_str) else {
-        return Err(src
+        let mut errs = vec![src
             .err(ErrorKind::Schema, &path, format!("block `{name}` has no `kind`"))
             .block(name)
-            .help("add `kind: <kind>`; `pa-graph blocks` lists them"));
+            .help("add `kind: <kind>`; `pa-graph blocks` lists them")];
+        errs.extend(
+            check_keys(src, map, &path, &BLOCK_KEYS, &format!("block `{name}`")).into_iter().map(|e| e.block(name)),
+        );
+        return Err(errs);
     };
     let Some(entry) = registry.get(kind) else {
-        return Err(src
+        let mut errs = vec![src
             .err_value(ErrorKind::UnknownKind, &format!("{path}/kind"), format!("unknown block kind `{kind}`"))
             .block(name)
-            .help(format!("{}; `pa-graph blocks` lists every kind", suggest("kinds", kind, registry.names()))));
+            .help(format!("{}; `pa-graph blocks` lists every kind", suggest("kinds", kind, registry.names())))];
+        errs.extend(
+            check_keys(src, map, &path, &BLOCK_KEYS, &format!("block `{name}`")).into_iter().map(|e| e.block(name)),
+        );
+        return Err(errs);
     };
+    let docs = (entry.params)();
     let params = map.get("params").cloned().unwrap_or(Value::Null);
     if !params.is_null() && !params.is_mapping() {
-        return Err(src
+        return Err(vec![src
             .err_value(
                 ErrorKind::BadParam,
                 &format!("{path}/params"),
                 format!("`params` of block `{name}` must be a mapping"),
             )
-            .block(name));
+            .block(name)]);
     }
-    let block = (entry.make)(&params, ctx).map_err(|e| {
-        let names: Vec<&str> = (entry.params)().iter().map(|d| d.name).collect();
-        let (ppath, help) = match &e.param {
+    let built = (entry.make)(&params, ctx).map_err(|e| {
+        let names: Vec<&str> = docs.iter().map(|d| d.name).collect();
+        let (ppath, help, message) = match &e.param {
             Some(p) => {
                 let top = p.split(['.', '[']).next().unwrap_or(p);
                 let help =
                     if names.contains(&top) { None } else { Some(suggest("parameters", top, names.iter().copied())) };
-                (format!("{path}/params/{}", p.replace(['.', '['], "/").replace(']', "")), help)
+                let message = match docs.iter().find(|d| d.name == p.as_str()) {
+                    Some(d) => ParamError::new(p, plain::serde_message(&e.message, d.ty, params.get(p.as_str()))),
+                    None => e.clone(),
+                };
+                (format!("{path}/params/{}", p.replace(['.', '['], "/").replace(']', "")), help, message)
             }
-            None => (format!("{path}/params"), None),
+            None => (format!("{path}/params"), None, e.clone()),
         };
-        let mut err = src.err(ErrorKind::BadParam, &ppath, format!("block `{name}` (kind `{kind}`): {e}")).block(name);
+        let mut err =
+            src.err(ErrorKind::BadParam, &ppath, format!("block `{name}` (kind `{kind}`): {message}")).block(name);
         if let Some(p) = &e.param {
             err = err.port(p);
         }
@@ -207,72 +273,162 @@ fn build_block(
             err = err.help(h);
         }
         err
-    })?;
-    let inputs = block.inputs();
-    let outputs = block.outputs();
-    Ok(BlockInstance { name: name.to_string(), kind: kind.to_string(), pos: src.pos(&path), block, inputs, outputs })
+    });
+    // Keys at the wrong level: a port or parameter name written beside `kind:`.
+    let (ins, outs) = match &built {
+        Ok(b) => (b.inputs(), b.outputs()),
+        Err(_) => (Vec::new(), Vec::new()),
+    };
+    let key_errs: Vec<DiagramError> = check_keys(src, map, &path, &BLOCK_KEYS, &format!("block `{name}`"))
+        .into_iter()
+        .zip(map.keys().map(as_str_key).filter(|k| !BLOCK_KEYS.contains(&k.as_str())))
+        .map(|(e, k)| {
+            let e = e.block(name);
+            if ins.iter().any(|p| p.name == k) {
+                e.port(&k).help(format!("`{k}` is an input of `{kind}`: indent it under `inputs:` (`inputs: {{{k}: <block>.<port>}}`)"))
+            } else if docs.iter().any(|d| d.name == k) {
+                e.port(&k).help(format!("`{k}` is a parameter of `{kind}`: indent it under `params:` (`params: {{{k}: ...}}`)"))
+            } else if outs.iter().any(|p| p.name == k) {
+                e.port(&k).help(format!("`{k}` is an output of `{kind}`: outputs are not wired here; wire them from the reading block's `inputs:` as `{name}.{k}`"))
+            } else {
+                e
+            }
+        })
+        .collect();
+    match built {
+        Ok(block) if key_errs.is_empty() => {
+            let inputs = block.inputs();
+            let outputs = block.outputs();
+            Ok(BlockInstance {
+                name: name.to_string(),
+                kind: kind.to_string(),
+                pos: src.pos(&path),
+                block,
+                inputs,
+                outputs,
+            })
+        }
+        Ok(_) => Err(key_errs),
+        Err(e) => Err(std::iter::once(e).chain(key_errs).collect()),
+    }
 }
 
-fn connect(src: &Source, blocks_map: &Mapping, blocks: &[BlockInstance]) -> Result<Vec<Wire>, DiagramError> {
+/// Units that may meet on a wire: equal, or one of them generic (`""`, e.g. the math blocks).
+fn units_fit(from: &str, to: &str) -> bool {
+    from.is_empty() || to.is_empty() || from == to
+}
+
+fn connect(
+    src: &Source,
+    blocks_map: &Mapping,
+    blocks: &[BlockInstance],
+    failed: &BTreeSet<String>,
+    errs: &mut Vec<DiagramError>,
+) -> Vec<Wire> {
     let index: BTreeMap<&str, usize> = blocks.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
     let mut wires = Vec::new();
     for (bi, b) in blocks.iter().enumerate() {
         let path = format!("blocks/{}/inputs", b.name);
         let inputs = blocks_map.get(b.name.as_str()).and_then(|s| s.get("inputs"));
         let mut connected = vec![false; b.inputs.len()];
+        let mut skipped = false;
         if let Some(inputs) = inputs {
             let Some(map) = inputs.as_mapping() else {
-                return Err(src
-                    .err_value(ErrorKind::Schema, &path, "`inputs` must map input ports to `block.port`")
-                    .block(&b.name));
+                errs.push(
+                    src.err_value(ErrorKind::Schema, &path, "`inputs` must map input ports to `block.port`")
+                        .block(&b.name),
+                );
+                continue;
             };
             for (k, v) in map {
                 let port = as_str_key(k);
                 let ppath = format!("{path}/{port}");
                 let Some(ii) = b.inputs.iter().position(|p| p.name == port) else {
-                    return Err(src
-                        .err(
+                    errs.push(
+                        src.err(
                             ErrorKind::UnknownPort,
                             &ppath,
                             format!("block `{}` (kind `{}`) has no input `{port}`", b.name, b.kind),
                         )
                         .block(&b.name)
                         .port(&port)
-                        .help(suggest("inputs", &port, b.inputs.iter().map(|p| p.name.as_str()))));
+                        .help(suggest(
+                            "inputs",
+                            &port,
+                            b.inputs.iter().map(|p| p.name.as_str()),
+                        )),
+                    );
+                    skipped = true; // likely a misspelt input: its `not connected` twin says nothing new
+                    continue;
                 };
-                let (from, out) = resolve(src, &ppath, v, blocks, &index).map_err(|e| e.block(&b.name).port(&port))?;
-                let (src_ty, dst_ty) = (blocks[from].outputs[out].ty, b.inputs[ii].ty);
-                if src_ty != dst_ty {
-                    return Err(src
+                let (from, out) = match resolve(src, &ppath, v, blocks, &index, failed) {
+                    Ok(Some(r)) => r,
+                    Ok(None) => {
+                        skipped = true;
+                        continue;
+                    }
+                    Err(e) => {
+                        errs.push(e.block(&b.name).port(&port));
+                        connected[ii] = true;
+                        continue;
+                    }
+                };
+                connected[ii] = true;
+                let (o, i) = (&blocks[from].outputs[out], &b.inputs[ii]);
+                if o.ty != i.ty {
+                    errs.push(src
                         .err_value(
                             ErrorKind::TypeMismatch,
                             &ppath,
-                            format!("input `{}.{port}` is {dst_ty} but `{}.{}` is {src_ty}", b.name, blocks[from].name, blocks[from].outputs[out].name),
+                            format!(
+                                "input `{}.{port}` is {} ({}) but `{}.{}` is {} ({})",
+                                b.name, i.ty, plain::port_type(i.ty), blocks[from].name, o.name, o.ty, plain::port_type(o.ty)
+                            ),
                         )
                         .block(&b.name)
                         .port(&port)
                         .help("wire an output of the same type and size, or convert it with a block (mux, demux, gain...)"));
+                    continue;
                 }
-                connected[ii] = true;
+                if !units_fit(o.unit, i.unit) {
+                    errs.push(
+                        src.err_value(
+                            ErrorKind::UnitMismatch,
+                            &ppath,
+                            format!(
+                                "input `{}.{port}` is in [{}] but `{}.{}` is in [{}]",
+                                b.name, i.unit, blocks[from].name, o.name, o.unit
+                            ),
+                        )
+                        .block(&b.name)
+                        .port(&port)
+                        .help(format!(
+                            "wire a signal in [{}], or convert it on purpose with a `gain` (its ports take any unit)",
+                            i.unit
+                        )),
+                    );
+                    continue;
+                }
                 wires.push(Wire { from: (from, out), to: (bi, ii) });
             }
         }
         let missing: Vec<&str> =
             b.inputs.iter().zip(&connected).filter(|(_, c)| !**c).map(|(p, _)| p.name.as_str()).collect();
-        if let Some(first) = missing.first() {
+        if let (Some(first), false) = (missing.first(), skipped) {
             let list = missing.iter().map(|m| format!("`{m}`")).collect::<Vec<_>>().join(", ");
-            return Err(src
-                .err(
+            errs.push(
+                src.err(
                     ErrorKind::Unconnected,
                     &format!("blocks/{}", b.name),
                     format!("block `{}` (kind `{}`): input {list} not connected", b.name, b.kind),
                 )
                 .block(&b.name)
                 .port(first)
-                .help(format!("add `inputs: {{{first}: <block>.<port>}}`; a constant block can feed a fixed value")));
+                .help(format!("add `inputs: {{{first}: <block>.<port>}}`; a constant block can feed a fixed value")),
+            );
         }
     }
-    Ok(wires)
+    wires
 }
 
 /// Resolves `block.port` to (block index, output index).
@@ -282,7 +438,8 @@ fn resolve(
     v: &Value,
     blocks: &[BlockInstance],
     index: &BTreeMap<&str, usize>,
-) -> Result<(usize, usize), DiagramError> {
+    failed: &BTreeSet<String>,
+) -> Result<Option<(usize, usize)>, DiagramError> {
     let Some(s) = v.as_str() else {
         return Err(src.err_value(
             ErrorKind::Schema,
@@ -293,14 +450,18 @@ fn resolve(
     let Some((bname, pname)) = s.split_once('.') else {
         return Err(src.err_value(ErrorKind::Schema, path, format!("a source is written `block.port`, got `{s}`")));
     };
+    if failed.contains(bname) {
+        return Ok(None);
+    }
     let Some(&bi) = index.get(bname) else {
+        let names = index.keys().copied().chain(failed.iter().map(String::as_str));
         return Err(src
             .err_value(ErrorKind::UnknownBlock, path, format!("no block `{bname}` (in source `{s}`)"))
-            .help(suggest("blocks", bname, index.keys().copied())));
+            .help(suggest("blocks", bname, names)));
     };
     let b = &blocks[bi];
     match b.outputs.iter().position(|p| p.name == pname) {
-        Some(oi) => Ok((bi, oi)),
+        Some(oi) => Ok(Some((bi, oi))),
         None => Err(src
             .err_value(
                 ErrorKind::UnknownPort,
@@ -326,22 +487,52 @@ fn loop_error(src: &Source, blocks: &[BlockInstance], cycle: &[Edge]) -> Diagram
         .help("break the loop with a `delay` block on one of these wires, or use a block whose input is not direct feedthrough (e.g. a plant or integrator state input)")
 }
 
-fn record(src: &Source, spec: Option<&Value>, blocks: &[BlockInstance]) -> Result<Vec<Probe>, DiagramError> {
-    let Some(spec) = spec else { return Ok(Vec::new()) };
-    let Some(list) = spec.as_sequence() else {
-        return Err(src.err_value(
+fn record(
+    src: &Source,
+    spec: Option<&Value>,
+    blocks: &[BlockInstance],
+    failed: &BTreeSet<String>,
+    errs: &mut Vec<DiagramError>,
+) -> Vec<Probe> {
+    let mut probes: Vec<Probe> = Vec::new();
+    for (i, item) in spec.and_then(Value::as_sequence).into_iter().flatten().enumerate() {
+        match record_entry(src, i, item, blocks, failed) {
+            Ok(p) => {
+                for p in p {
+                    if !probes.iter().any(|pr| pr.block == p.block && pr.port == p.port) {
+                        probes.push(p);
+                    }
+                }
+            }
+            Err(e) => errs.push(e),
+        }
+    }
+    if spec.is_some_and(|s| !s.is_sequence()) {
+        errs.push(src.err_value(
             ErrorKind::Schema,
             "record",
             "`record` must be a list of `block`, `block.port` or `{signal: ..., every: N}`",
         ));
-    };
-    let mut probes: Vec<Probe> = Vec::new();
-    for (i, item) in list.iter().enumerate() {
+    }
+    probes
+}
+
+/// The probes of record entry `i`.
+fn record_entry(
+    src: &Source,
+    i: usize,
+    item: &Value,
+    blocks: &[BlockInstance],
+    failed: &BTreeSet<String>,
+) -> Result<Vec<Probe>, DiagramError> {
+    {
         let path = format!("record/{i}");
         let (signal, every) = match item {
             Value::String(s) => (s.clone(), 1u64),
             Value::Mapping(m) => {
-                check_keys(src, m, &path, &["signal", "every"], "a record entry")?;
+                if let Some(e) = check_keys(src, m, &path, &["signal", "every"], "a record entry").into_iter().next() {
+                    return Err(e);
+                }
                 let Some(s) = m.get("signal").and_then(Value::as_str) else {
                     return Err(src.err_value(
                         ErrorKind::Schema,
@@ -376,6 +567,9 @@ fn record(src: &Source, spec: Option<&Value>, blocks: &[BlockInstance]) -> Resul
             Some((b, p)) => (b, Some(p)),
             None => (signal.as_str(), None),
         };
+        if failed.contains(bname) {
+            return Ok(Vec::new());
+        }
         let Some(bi) = blocks.iter().position(|b| b.name == bname) else {
             return Err(src
                 .err_value(ErrorKind::UnknownBlock, &path, format!("record: no block `{bname}`"))
@@ -399,11 +593,6 @@ fn record(src: &Source, spec: Option<&Value>, blocks: &[BlockInstance]) -> Resul
                 }
             },
         };
-        for oi in ports {
-            if !probes.iter().any(|pr| pr.block == bi && pr.port == oi) {
-                probes.push(Probe { block: bi, port: oi, every });
-            }
-        }
+        Ok(ports.into_iter().map(|oi| Probe { block: bi, port: oi, every }).collect())
     }
-    Ok(probes)
 }

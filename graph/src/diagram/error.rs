@@ -25,6 +25,8 @@ pub enum ErrorKind {
     UnknownPort,
     /// The two ends of a wire have different types or sizes.
     TypeMismatch,
+    /// The two ends of a wire have different physical units.
+    UnitMismatch,
     /// An input port has no source.
     Unconnected,
     /// A cycle of direct-feedthrough connections.
@@ -46,6 +48,7 @@ impl ErrorKind {
             ErrorKind::UnknownBlock => "unknown-block",
             ErrorKind::UnknownPort => "unknown-port",
             ErrorKind::TypeMismatch => "type-mismatch",
+            ErrorKind::UnitMismatch => "unit-mismatch",
             ErrorKind::Unconnected => "unconnected-input",
             ErrorKind::AlgebraicLoop => "algebraic-loop",
             ErrorKind::BadOverride => "bad-override",
@@ -70,12 +73,27 @@ pub struct DiagramError {
     pub message: String,
     /// How to fix it.
     pub help: Option<String>,
+    /// Other places that explain this error (file, position, what is there): where an
+    /// unclosed brace opened, where a subsystem is used.
+    pub related: Vec<(String, Pos, String)>,
+    /// The other independent errors found in the same load, in file order.
+    pub also: Vec<DiagramError>,
 }
 
 impl DiagramError {
     /// A new error of `kind` in `file`.
     pub fn new(kind: ErrorKind, file: &str, message: impl Into<String>) -> Self {
-        Self { kind, file: file.to_string(), pos: None, block: None, port: None, message: message.into(), help: None }
+        Self {
+            kind,
+            file: file.to_string(),
+            pos: None,
+            block: None,
+            port: None,
+            message: message.into(),
+            help: None,
+            related: Vec::new(),
+            also: Vec::new(),
+        }
     }
 
     /// Sets the position.
@@ -101,10 +119,32 @@ impl DiagramError {
         self.help = Some(help.into());
         self
     }
+
+    /// Adds a related place (`file`, `pos`) with a note on what is there.
+    pub fn related(mut self, file: &str, pos: Pos, note: impl Into<String>) -> Self {
+        self.related.push((file.to_string(), pos, note.into()));
+        self
+    }
+
+    /// This error and every other one found with it, in file order.
+    pub fn all(&self) -> impl Iterator<Item = &DiagramError> {
+        std::iter::once(self).chain(self.also.iter())
+    }
+
+    /// The first of `errors` carrying the others in [`DiagramError::also`]; `None` if empty.
+    pub fn collect(mut errors: Vec<DiagramError>) -> Option<DiagramError> {
+        if errors.is_empty() {
+            return None;
+        }
+        let mut first = errors.remove(0);
+        first.also.extend(errors);
+        Some(first)
+    }
 }
 
-impl fmt::Display for DiagramError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl DiagramError {
+    /// The one-error plain text: `file:line:col: error[code]: message`, then `at:` and `help:`.
+    fn fmt_one(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file)?;
         if let Some(p) = self.pos {
             write!(f, ":{}:{}", p.line, p.col)?;
@@ -115,8 +155,26 @@ impl fmt::Display for DiagramError {
             (Some(b), None) => write!(f, "\n  at: block `{b}`")?,
             _ => {}
         }
+        for (file, pos, note) in &self.related {
+            write!(f, "\n  note: {file}:{}:{}: {note}", pos.line, pos.col)?;
+        }
         if let Some(h) = &self.help {
             write!(f, "\n  help: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Plain text of this error and of every other one found with it, a blank line apart.
+impl fmt::Display for DiagramError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.fmt_one(f)?;
+        for e in &self.also {
+            writeln!(f, "\n")?;
+            e.fmt_one(f)?;
+        }
+        if !self.also.is_empty() {
+            write!(f, "\n\n{} errors", 1 + self.also.len())?;
         }
         Ok(())
     }

@@ -7,8 +7,11 @@
 
 mod build;
 pub mod error;
+mod hints;
 pub mod marks;
 pub mod overrides;
+pub mod plain;
+pub mod report;
 pub mod schedule;
 
 pub use error::{DiagramError, ErrorKind};
@@ -121,6 +124,9 @@ pub fn load_str(
         }
         if e.path.as_deref() == Some("blocks") {
             err = err.help("give every block its own name");
+        }
+        if kind == ErrorKind::Syntax {
+            err = hints::syntax(text, err);
         }
         err
     })?;
