@@ -223,3 +223,17 @@ fn the_cli_shows_snippets_and_json() {
     assert_eq!((errors[0]["code"].as_str(), errors[0]["line"].as_u64()), (Some("unknown-kind"), Some(6)));
     assert_eq!((errors[1]["block"].as_str(), errors[1]["port"].as_str()), (Some("g"), Some("kk")));
 }
+
+#[test]
+fn check_validates_plot_topics_before_the_run() {
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_pa-graph")).arg("check").arg(broken("bad_plot_topic.yaml")).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("reads `/src/yy`, which is not recorded") && stderr.contains("did you mean `/src/y`"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("reads `/src/y[1]`, but `/src/y` has 1 element(s)"), "{stderr}");
+    assert!(stderr.contains("bad_plot_topic.yaml:11:"), "located in the file: {stderr}");
+}

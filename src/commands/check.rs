@@ -6,7 +6,11 @@ use std::path::Path;
 /// Checks the diagram and prints its schedule, one block per line, with the
 /// fused group (native code) each block runs in, if any.
 pub fn check(file: &Path, set: &[String], json: bool) -> Result<(), String> {
-    let sim = Simulation::new(super::load_as(file, set, json)?);
+    let d = super::load_as(file, set, json)?;
+    if let Some(e) = super::plot_topics::check(&d) {
+        return Err(super::show(&e, json));
+    }
+    let sim = Simulation::new(d);
     let d = sim.diagram();
     println!(
         "{}: ok ({} blocks, {} wires, {} Hz, {} s)",
