@@ -6,12 +6,12 @@ description: >
   through p_t (from 35 s to 65 s: 1 deg/s; the estimate of eq. (2) lags a turning plane by
   about 2 s at the paper's beta_n = 1, so 1.5 deg/s would leave it 3.3 degrees behind). The normal estimator follows the turning surface and the
   learned circle and force profile are rotated with it, without re-demonstration.
-  The same blocks and wiring as diagrams/wipe.yaml (docs/fig2-wiring.md), a shorter script.
+  The same Fig. 2 subsystem as diagrams/wipe.yaml (diagrams/fig2.yaml), a shorter script.
 rate: 1000                 # Hz, as the paper's KUKA LWR4+ control loop
 duration: 75.0            # s
 
 blocks:
-  # --- plant: the surface, the arm with its contact, the wrist F/T sensor, the person ---
+  # --- the surface and the person ---
   surface:
     kind: surface
     params:
@@ -19,12 +19,6 @@ blocks:
       normal: [0.0, 0.0, -1.0]        # horizontal table: the normal along a base axis
       schedule:
         - {from: 35.0, to: 65.0, axis: [1.0, 0.0, 0.0], angle_deg: 30.0}   # turned gradually while the robot wipes
-  robot:
-    kind: robot
-    inputs: {tau: controller.tau, F_h: operator.F_h, T_h: operator.T_h, normal: surface.normal, point: surface.point, material: surface.material}
-  ft:
-    kind: ft_sensor
-    inputs: {F_contact: robot.F_contact}
   operator:
     kind: operator
     params:
@@ -32,73 +26,20 @@ blocks:
         - do: approach
         - {do: demonstrate, pattern: circle, size: 0.08, period: 3.0, force: 10.0, until_kappa: 0.99, hold_time: 1.0, max_duration: 45.0}
         - {do: let_go, duration: 120.0}                   # hands off to the end
-    inputs: {p: robot.p, v: robot.v, F_c: ft.F_c, kappa: kappa.kappa, normal: surface.normal, point: surface.point, quat: robot.quat, w: robot.w}
+    inputs: {p: fig2.p, v: fig2.v, F_c: fig2.F_c, kappa: fig2.kappa, normal: surface.normal, point: surface.point, quat: fig2.quat, w: fig2.w}
 
-  # --- estimation: F_h, the surface normal, the automation level ---
-  observer:
-    kind: momentum_observer
-    params: {friction: 0.5}           # the robot's joint_damping, known to the model
-    inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
-  normal:
-    kind: normal_estimator
-    params: {debounce: 0.8}           # as wipe.yaml: n_c(0) from the settled force
-    inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
-  kappa:
-    kind: automation_level
-    inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold}
-
-  # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
-  oscillators:
-    kind: afo_bank
-    inputs: {p: robot.p, kappa: kappa.kappa, hold: supervisor.hold}
-  frequency:
-    kind: frequency_extractor
-    inputs: {p: robot.p, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
-  dmp:
-    kind: periodic_dmp
+  # --- the paper's Fig. 2 (diagrams/fig2.yaml), with the settings of wipe.yaml ---
+  fig2:
+    kind: subsystem
+    file: fig2.yaml
     params: {h: 150.0}                # as wipe.yaml (5 N kernels)
-    inputs: {Omega: frequency.Omega, p: robot.p, g: oscillators.alpha0, kappa: kappa.kappa, hold: supervisor.hold}
-  force:
-    kind: force_rbf
-    params: {h: 150.0}
-    inputs: {Phi: dmp.Phi, F_c: ft.F_c, kappa: kappa.kappa, hold: supervisor.hold}
-  rotation:
-    kind: task_rotation
-    inputs: {R_rel: normal.R_rel, point: surface.point, p_d: dmp.p_d, v_d: dmp.v_d, F_d: force.F_d}
-
-  # --- control: pause mode, hybrid force/position controller, energy tank ---
-  supervisor:
-    kind: task_supervisor
-    params: {lift: 0.10}
-    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
-  controller:
-    kind: hybrid_controller
-    inputs:
-      kappa: kappa.kappa
-      p_ref: supervisor.p_ref
-      v_ref: supervisor.v_ref
-      F_ref: supervisor.F_ref
-      n_c: normal.n_c
-      R: normal.R
-      F_c: ft.F_c
-      p: robot.p
-      quat: robot.quat
-      v: robot.v
-      w: robot.w
-      J: robot.J
-      M: robot.M
-      q: robot.q
-      qdot: robot.qdot
-      tank: tank.alpha
-  tank:
-    kind: energy_tank
-    inputs: {P_var: controller.P_var, P_diss: controller.P_diss}
+    inputs: {F_h: operator.F_h, T_h: operator.T_h, pause: operator.pause, normal: surface.normal, point: surface.point, material: surface.material}
 
   # --- for the figure only: -F_c, the force the robot applies on the surface ---
   minus_F_c:
     kind: gain
     params: {k: -1.0, type: vec3}
-    inputs: {u: ft.F_c}
+    inputs: {u: fig2.F_c}
 
 record:
   - {signal: robot.p, every: 10}

@@ -5,12 +5,13 @@ description: >
   grabs the robot and demonstrates a figure-8; the robot takes over; the person pauses the
   task, the surface is rotated by 40 degrees about an axis through p_t, the task is resumed,
   and the robot finds the surface and wipes the learned figure-8 on the rotated surface.
-  Every block of the paper's Fig. 2 is here; docs/fig2-wiring.md has the port contract.
+  The paper's Fig. 2 is one subsystem block (diagrams/fig2.yaml); docs/fig2-wiring.md has
+  the port contract.
 rate: 1000                 # Hz, as the paper's KUKA LWR4+ control loop
 duration: 125.0            # s
 
 blocks:
-  # --- plant: the surface, the arm with its contact, the wrist F/T sensor, the person ---
+  # --- the surface and the person ---
   surface:
     kind: surface
     params:
@@ -18,12 +19,6 @@ blocks:
       normal: [0.0, 0.0, -1.0]        # horizontal table: the normal along a base axis
       schedule:
         - {at: 82.0, axis: [1.0, 0.0, 0.0], angle_deg: 40.0}   # rotated during the pause
-  robot:
-    kind: robot
-    inputs: {tau: controller.tau, F_h: operator.F_h, T_h: operator.T_h, normal: surface.normal, point: surface.point, material: surface.material}
-  ft:
-    kind: ft_sensor
-    inputs: {F_contact: robot.F_contact}
   operator:
     kind: operator
     params:
@@ -37,71 +32,18 @@ blocks:
         - {do: pause, duration: 10.0}
         - do: resume
         - {do: let_go, duration: 60.0}
-    inputs: {p: robot.p, v: robot.v, F_c: ft.F_c, kappa: kappa.kappa, normal: surface.normal, point: surface.point, quat: robot.quat, w: robot.w}
+    inputs: {p: fig2.p, v: fig2.v, F_c: fig2.F_c, kappa: fig2.kappa, normal: surface.normal, point: surface.point, quat: fig2.quat, w: fig2.w}
 
-  # --- estimation: F_h, the surface normal, the automation level ---
-  observer:
-    kind: momentum_observer
-    params: {friction: 0.5}           # the robot's joint_damping, known to the model
-    inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
-  normal:
-    kind: normal_estimator
-    params: {debounce: 0.8}           # contact confirmed over 0.8 s: n_c(0) from the settled force
-    inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
-  kappa:
-    kind: automation_level
-    inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold}
-
-  # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
-  oscillators:
-    kind: afo_bank
-    inputs: {p: robot.p, kappa: kappa.kappa, hold: supervisor.hold}
-  frequency:
-    kind: frequency_extractor
-    inputs: {p: robot.p, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
-  dmp:
-    kind: periodic_dmp
+  # --- the paper's Fig. 2: learning, estimation, control and the arm (diagrams/fig2.yaml) ---
+  fig2:
+    kind: subsystem
+    file: fig2.yaml
     # Kernel width h = 5 N. The block's default, 10 N, fits a circle more tightly, but its
     # narrow kernels leave a ripple at N Omega / 2 pi (about 10 Hz here) that shakes the
     # normal force by 1.3 N RMS; 5 N gives 0.8 N RMS. 2.5 N (0.6 N RMS) fits the figure-8
     # too loosely for kappa to rise within 6 of its periods.
     params: {h: 150.0}
-    inputs: {Omega: frequency.Omega, p: robot.p, g: oscillators.alpha0, kappa: kappa.kappa, hold: supervisor.hold}
-  force:
-    kind: force_rbf
-    params: {h: 150.0}                # same bases as the DMP
-    inputs: {Phi: dmp.Phi, F_c: ft.F_c, kappa: kappa.kappa, hold: supervisor.hold}
-  rotation:
-    kind: task_rotation
-    inputs: {R_rel: normal.R_rel, point: surface.point, p_d: dmp.p_d, v_d: dmp.v_d, F_d: force.F_d}
-
-  # --- control: pause mode, hybrid force/position controller, energy tank ---
-  supervisor:
-    kind: task_supervisor
-    params: {lift: 0.10}
-    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
-  controller:
-    kind: hybrid_controller
-    inputs:
-      kappa: kappa.kappa
-      p_ref: supervisor.p_ref
-      v_ref: supervisor.v_ref
-      F_ref: supervisor.F_ref
-      n_c: normal.n_c
-      R: normal.R
-      F_c: ft.F_c
-      p: robot.p
-      quat: robot.quat
-      v: robot.v
-      w: robot.w
-      J: robot.J
-      M: robot.M
-      q: robot.q
-      qdot: robot.qdot
-      tank: tank.alpha
-  tank:
-    kind: energy_tank
-    inputs: {P_var: controller.P_var, P_diss: controller.P_diss}
+    inputs: {F_h: operator.F_h, T_h: operator.T_h, pause: operator.pause, normal: surface.normal, point: surface.point, material: surface.material}
 
 record:
   - {signal: robot.p, every: 10}

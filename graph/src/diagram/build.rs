@@ -5,6 +5,7 @@ use super::error::{suggest, DiagramError, ErrorKind};
 use super::marks::{Marks, Pos};
 use super::plain;
 use super::schedule::{schedule, Edge};
+use super::subsystem::{Origin, Origins};
 use super::{BlockInstance, Diagram, Probe, Wire};
 use crate::block::BuildCtx;
 use crate::params::ParamError;
@@ -22,25 +23,58 @@ pub(super) struct Source<'a> {
     pub marks: &'a Marks,
     pub overridden: &'a BTreeMap<String, String>,
     pub base_dir: &'a Path,
+    /// Where flattened subsystem blocks were written.
+    pub origins: &'a Origins,
 }
 
 impl Source<'_> {
-    fn err(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
+    /// The origin of the block a `blocks/<name>/...` path is in, with the path in its file.
+    fn origin(&self, path: &str) -> Option<(&Origin, String)> {
+        let rest = path.strip_prefix("blocks/")?;
+        let (name, tail) = rest.split_once('/').map_or((rest, ""), |(n, t)| (n, t));
+        let o = self.origins.get(name)?;
+        let inner = if tail.is_empty() { format!("blocks/{}", o.inner) } else { format!("blocks/{}/{tail}", o.inner) };
+        Some((o, inner))
+    }
+
+    fn located(&self, kind: ErrorKind, path: &str, msg: impl Into<String>, value: bool) -> DiagramError {
         if let Some(text) = self.overridden.get(path) {
             return DiagramError::new(kind, &format!("--set {text}"), msg);
         }
-        DiagramError::new(kind, self.file, msg).at(self.marks.key(path))
+        let pick = |m: &Marks, p: &str| if value { m.value(p) } else { m.key(p) };
+        match self.origin(path) {
+            Some((o, inner)) => {
+                let mut e = DiagramError::new(kind, &o.file, msg).at(pick(&o.marks, &inner));
+                for (f, pos) in &o.used_at {
+                    e = e.related(f, *pos, "used as a subsystem here");
+                }
+                e
+            }
+            None => DiagramError::new(kind, self.file, msg).at(pick(self.marks, path)),
+        }
+    }
+
+    fn err(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
+        self.located(kind, path, msg, false)
     }
 
     fn err_value(&self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> DiagramError {
-        if let Some(text) = self.overridden.get(path) {
-            return DiagramError::new(kind, &format!("--set {text}"), msg);
-        }
-        DiagramError::new(kind, self.file, msg).at(self.marks.value(path))
+        self.located(kind, path, msg, true)
     }
 
     fn pos(&self, path: &str) -> Pos {
-        self.marks.key(path)
+        match self.origin(path) {
+            Some((o, inner)) => o.marks.key(&inner),
+            None => self.marks.key(path),
+        }
+    }
+
+    /// The build context of block `name`: relative files resolve against its own file's folder.
+    fn ctx_for(&self, name: &str, ctx: &BuildCtx) -> BuildCtx {
+        match self.origins.get(name) {
+            Some(o) => BuildCtx { dt: ctx.dt, base_dir: o.base_dir.clone() },
+            None => ctx.clone(),
+        }
     }
 }
 
@@ -165,7 +199,7 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
             failed.insert(prev.to_string());
             continue;
         }
-        match build_block(src, registry, &ctx, &name, spec) {
+        match build_block(src, registry, &src.ctx_for(&name, &ctx), &name, spec) {
             Ok(b) => blocks.push(b),
             Err(e) => {
                 errs.extend(e);
@@ -480,8 +514,7 @@ fn loop_error(src: &Source, blocks: &[BlockInstance], cycle: &[Edge]) -> Diagram
     }
     let first = &blocks[cycle[0].to];
     let in_port = &first.inputs[cycle[0].to_port].name;
-    DiagramError::new(ErrorKind::AlgebraicLoop, src.file, format!("algebraic loop through direct-feedthrough inputs: {}", path.join(" => ")))
-        .at(src.pos(&format!("blocks/{}/inputs/{in_port}", first.name)))
+    src.err(ErrorKind::AlgebraicLoop, &format!("blocks/{}/inputs/{in_port}", first.name), format!("algebraic loop through direct-feedthrough inputs: {}", path.join(" => ")))
         .block(&first.name)
         .port(in_port)
         .help("break the loop with a `delay` block on one of these wires, or use a block whose input is not direct feedthrough (e.g. a plant or integrator state input)")

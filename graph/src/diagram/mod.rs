@@ -13,6 +13,7 @@ pub mod overrides;
 pub mod plain;
 pub mod report;
 pub mod schedule;
+pub mod subsystem;
 
 pub use error::{DiagramError, ErrorKind};
 pub use marks::Pos;
@@ -137,11 +138,19 @@ pub fn load_str(
         err
     })?;
     let mut overridden = BTreeMap::new();
-    for o in overrides {
+    // `--set` on a subsystem use first (its params pass through), then on the flattened blocks
+    let (outer, inner): (Vec<&Override>, Vec<&Override>) =
+        overrides.iter().partition(|o| subsystem::is_use(&root, &o.block));
+    for o in outer {
+        o.apply(&mut root)?;
+    }
+    let mut origins = subsystem::Origins::new();
+    subsystem::expand(&mut root, file, &marks, base_dir, &mut origins)?;
+    for o in inner {
         o.apply(&mut root)?;
         overridden.insert(format!("blocks/{}/params/{}", o.block, o.param), o.text.clone());
     }
-    let src = build::Source { file, marks: &marks, overridden: &overridden, base_dir };
+    let src = build::Source { file, marks: &marks, overridden: &overridden, base_dir, origins: &origins };
     build::build(&src, &root, registry)
 }
 

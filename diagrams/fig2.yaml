@@ -1,0 +1,104 @@
+name: fig2
+description: >
+  The paper's Fig. 2 once: the arm with its F/T sensor, the momentum observer (F_h), the
+  normal estimator (eqs. (1)-(2)), the automation level (eqs. (3)-(5)), the adaptive
+  oscillators and the frequency extractor (eqs. (6)-(9)), the periodic DMP (eqs. (10)-(12)),
+  the force RBF (eq. (13)), the rotation of the task (eqs. (14)-(16)), the pause supervisor,
+  the hybrid force/position controller (eqs. (17)-(22)) and the energy tank. The surface and
+  the person stay outside: diagrams/wipe.yaml and rotating_surface.yaml use this file as one
+  `kind: subsystem` block; docs/fig2-wiring.md has the port contract of each block.
+
+# exposed inputs: inner blocks read them as `in.<name>`
+inputs:
+  F_h: "force of the person's hand on the arm (N), from the operator"
+  T_h: "torque of the person's hand (N m), from the operator"
+  pause: "the person's pause request, from the operator"
+  normal: "true surface normal, from the surface (the plant's contact)"
+  point: "p_t, a point of the surface known to the robot"
+  material: "contact stiffness, damping, friction, v_eps, from the surface"
+
+# exposed outputs (what the operator reads): name -> inner block.port
+outputs:
+  p: robot.p
+  v: robot.v
+  quat: robot.quat
+  w: robot.w
+  F_c: ft.F_c
+  kappa: kappa.kappa
+
+# exposed parameters: name -> the inner block.param they set
+params:
+  h: [dmp.h, force.h]          # kernel width of the DMP and of the force profile (the same bases)
+
+blocks:
+  # --- plant: the arm with its contact and the wrist F/T sensor ---
+  robot:
+    kind: robot
+    inputs: {tau: controller.tau, F_h: in.F_h, T_h: in.T_h, normal: in.normal, point: in.point, material: in.material}
+  ft:
+    kind: ft_sensor
+    inputs: {F_contact: robot.F_contact}
+
+  # --- estimation: F_h, the surface normal, the automation level ---
+  observer:
+    kind: momentum_observer
+    params: {friction: 0.5}           # the robot's joint_damping, known to the model
+    inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
+  normal:
+    kind: normal_estimator
+    params: {debounce: 0.8}           # contact confirmed over 0.8 s: n_c(0) from the settled force
+    inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
+  kappa:
+    kind: automation_level
+    inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold}
+
+  # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
+  oscillators:
+    kind: afo_bank
+    inputs: {p: robot.p, kappa: kappa.kappa, hold: supervisor.hold}
+  frequency:
+    kind: frequency_extractor
+    inputs: {p: robot.p, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
+  dmp:
+    kind: periodic_dmp
+    # Kernel width h = 5 N. The block's default, 10 N, fits a circle more tightly, but its
+    # narrow kernels leave a ripple at N Omega / 2 pi (about 10 Hz here) that shakes the
+    # normal force by 1.3 N RMS; 5 N gives 0.8 N RMS. 2.5 N (0.6 N RMS) fits the figure-8
+    # too loosely for kappa to rise within 6 of its periods.
+    params: {h: 150.0}
+    inputs: {Omega: frequency.Omega, p: robot.p, g: oscillators.alpha0, kappa: kappa.kappa, hold: supervisor.hold}
+  force:
+    kind: force_rbf
+    params: {h: 150.0}                # same bases as the DMP
+    inputs: {Phi: dmp.Phi, F_c: ft.F_c, kappa: kappa.kappa, hold: supervisor.hold}
+  rotation:
+    kind: task_rotation
+    inputs: {R_rel: normal.R_rel, point: in.point, p_d: dmp.p_d, v_d: dmp.v_d, F_d: force.F_d}
+
+  # --- control: pause mode, hybrid force/position controller, energy tank ---
+  supervisor:
+    kind: task_supervisor
+    params: {lift: 0.10}
+    inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
+  controller:
+    kind: hybrid_controller
+    inputs:
+      kappa: kappa.kappa
+      p_ref: supervisor.p_ref
+      v_ref: supervisor.v_ref
+      F_ref: supervisor.F_ref
+      n_c: normal.n_c
+      R: normal.R
+      F_c: ft.F_c
+      p: robot.p
+      quat: robot.quat
+      v: robot.v
+      w: robot.w
+      J: robot.J
+      M: robot.M
+      q: robot.q
+      qdot: robot.qdot
+      tank: tank.alpha
+  tank:
+    kind: energy_tank
+    inputs: {P_var: controller.P_var, P_diss: controller.P_diss}
