@@ -84,10 +84,9 @@ impl Config {
     }
 
     /// Loads and checks the diagram, as a printable error.
-    pub fn load(&self, registry: &Registry) -> Result<Diagram, String> {
-        let overrides =
-            self.set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-        diagram::load_str(&self.text, &self.file, &self.folder, registry, &overrides).map_err(|e| e.to_string())
+    pub fn load(&self, registry: &Registry) -> Result<Diagram, DiagramError> {
+        let overrides = self.set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?;
+        diagram::load_str(&self.text, &self.file, &self.folder, registry, &overrides)
     }
 
     /// The [`META_NAME`] record of a run of this configuration, `d` the diagram it loaded.

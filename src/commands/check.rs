@@ -5,8 +5,12 @@ use std::path::Path;
 
 /// Checks the diagram and prints its schedule, one block per line, with the
 /// fused group (native code) each block runs in, if any.
-pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
-    let sim = Simulation::new(super::load(file, set)?);
+pub fn check(file: &Path, set: &[String], json: bool) -> Result<(), String> {
+    let d = super::load_as(file, set, json)?;
+    if let Some(e) = super::plot_topics::check(&d) {
+        return Err(super::show(&e, json));
+    }
+    let sim = Simulation::new(d);
     let d = sim.diagram();
     outln!("{}: ok ({} blocks, {} wires, {} Hz, {} s)", d.file, d.blocks.len(), d.wires.len(), d.rate_hz, d.duration_s);
     let groups = (0..d.blocks.len()).filter_map(|b| sim.fused_group(b)).max().map_or(0, |g| g + 1);

@@ -4,6 +4,7 @@ pub mod blocks;
 pub mod check;
 pub mod graph;
 pub mod plot;
+pub mod plot_topics;
 pub mod recover;
 pub mod run;
 
@@ -13,11 +14,28 @@ use std::path::Path;
 
 /// Loads and checks `file` with the `--set` overrides, as a printable error.
 pub fn load(file: &Path, set: &[String]) -> Result<Diagram, String> {
-    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
-    let d = diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(|e| e.to_string())?;
+    load_as(file, set, false)
+}
+
+/// [`load`], with every error as a report with the source line and a caret
+/// (in colour on a terminal), or as JSON (`{"errors": [...]}`) if `json`.
+pub fn load_as(file: &Path, set: &[String], json: bool) -> Result<Diagram, String> {
+    let show = |e: diagram::DiagramError| show(&e, json);
+    let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(show)?;
+    let d = diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(show)?;
     let text = std::fs::read_to_string(file).map_err(|e| format!("error: cannot read {}: {e}", file.display()))?;
     check_plots(&text, &file.display().to_string(), &d)?;
     Ok(d)
+}
+
+/// An error as the CLI prints it: a report with snippets (colour on a terminal), or JSON.
+pub fn show(e: &diagram::DiagramError, json: bool) -> String {
+    if json {
+        diagram::report::to_json(e).to_string()
+    } else {
+        use std::io::IsTerminal;
+        diagram::report::render(e, std::io::stderr().is_terminal()).trim_end().to_string()
+    }
 }
 
 /// Refuses, before tick 0, a `plots:` section that `pa-graph plot` would refuse after the run.

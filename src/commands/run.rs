@@ -27,7 +27,7 @@ pub fn config(
 /// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints its
 /// metrics and checks; returns whether every check passed.
 pub fn run(config: &Config, out: &Path, json: bool) -> Result<bool, String> {
-    let mut d = config.load(&pa_graph_blocks::registry())?;
+    let mut d = config.load(&pa_graph_blocks::registry()).map_err(|e| super::show(&e, json))?;
     super::check_plots(&config.text, &config.file, &d)?;
     let duration = config.duration;
     let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };

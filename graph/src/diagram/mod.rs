@@ -10,10 +10,14 @@
 
 mod build;
 pub mod error;
+mod hints;
 pub mod marks;
 mod metrics;
 pub mod overrides;
+pub mod plain;
+pub mod report;
 pub mod schedule;
+pub mod subsystem;
 
 pub use error::{DiagramError, ErrorKind};
 pub use marks::Pos;
@@ -180,6 +184,9 @@ fn load_checked(
         if e.path.as_deref() == Some("blocks") {
             err = err.help("give every block its own name");
         }
+        if kind == ErrorKind::Syntax {
+            err = hints::syntax(text, err);
+        }
         err
     })?;
     let mut root: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| {
@@ -208,7 +215,15 @@ fn load_checked(
         return Err(DiagramError::new(ErrorKind::Schema, file, m).at(marks.key(&format!("blocks/{long}"))));
     }
     let mut overridden = BTreeMap::new();
-    for o in overrides {
+    // `--set` on a subsystem use first (its params pass through), then on the flattened blocks
+    let (outer, inner): (Vec<&Override>, Vec<&Override>) =
+        overrides.iter().partition(|o| subsystem::is_use(&root, &o.block));
+    for o in outer {
+        o.apply(&mut root)?;
+    }
+    let mut origins = subsystem::Origins::new();
+    subsystem::expand(&mut root, file, &marks, base_dir, &mut origins)?;
+    for o in inner {
         o.apply(&mut root)?;
         let label = o.label();
         let text = label.strip_prefix("--set ").unwrap_or(&label);
@@ -216,7 +231,7 @@ fn load_checked(
             overridden.insert(format!("blocks/{}/params/{}{sub}", o.block, o.param), text.to_string());
         }
     }
-    let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir };
+    let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir, origins: &origins };
     let d = build::build(&src, &root, registry)?;
     check_limits(&d, file, &marks)?;
     Ok(d)
@@ -311,7 +326,15 @@ pub fn add_criteria(d: &mut Diagram, c: &Criteria) -> Result<(), DiagramError> {
             .at(marks.value(&c.at)));
     };
     let overridden = BTreeMap::new();
-    let src = build::Source { file, text: &c.text, marks: &marks, overridden: &overridden, base_dir: Path::new("") };
+    let origins = subsystem::Origins::new();
+    let src = build::Source {
+        file,
+        text: &c.text,
+        marks: &marks,
+        overridden: &overridden,
+        base_dir: Path::new(""),
+        origins: &origins,
+    };
     metrics::read(&src, map, &c.at, &d.blocks, &mut d.metrics)
 }
 
