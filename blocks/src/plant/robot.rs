@@ -20,8 +20,10 @@
 //!   through that point's Jacobian `J_h`.
 //!
 //! `M` by the composite-rigid-body algorithm, `C q̇ + g` by recursive Newton-Euler,
-//! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in `substeps` fourth-order
-//! Runge-Kutta sub-steps with the inputs held; contact is evaluated at every stage.
+//! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in fourth-order Runge-Kutta
+//! sub-steps with the inputs held, at least `substeps`, more when the contact's stiffness
+//! needs them ([`dynamics::step_size`](super::dynamics::step_size)); contact is
+//! evaluated at every stage.
 //! Velocities are clamped at the URDF velocity limits and positions stopped at the
 //! position limits (inelastic); `limit` is true on a tick whose update reached a
 //! torque, velocity or position limit.
@@ -63,7 +65,7 @@
 //! | `tool_length` | 0 | m | extra, massless tool length beyond `tip_link` along its +z |
 //! | `handle_offset` | `[0, 0, 0.04]` | m | handle point in the last joint's link frame |
 //! | `joint_damping` | 0.5 | N m s/rad | viscous joint friction |
-//! | `substeps` | 4 | 1 | integration sub-steps per tick (RK4) |
+//! | `substeps` | 1 | 1 | fewest integration sub-steps per tick (RK4; more when the contact needs them) |
 //!
 //! The default `q0 = [0, -0.46394, 0, 1.42021, 0, -1.25744, 0]` rad (-26.6°, 81.4°,
 //! -72.0° on joints 2, 4, 6; the others 0) puts the LWR's tool tip at (0.55, 0, 0.35) m
@@ -101,8 +103,9 @@ params! {
         handle_offset: [f64; 3] = [0.0, 0.0, 0.04], "m";
         /// Viscous friction of every joint.
         joint_damping: f64 = 0.5, "N m s/rad";
-        /// Integration sub-steps per tick (fourth-order Runge-Kutta).
-        substeps: usize = 4, "1";
+        /// Fewest integration sub-steps per tick (fourth-order Runge-Kutta); more
+        /// are taken when the contact's stiffness needs them.
+        substeps: usize = 1, "1";
     }
 }
 

@@ -10,12 +10,22 @@
 //!   applied through the tip Jacobian `J_c`; `F_h`: the person's force at the
 //!   handle point, through that point's Jacobian `J_h`.
 //!
-//! Each step of length `dt` is split into `substeps` sub-steps of the classical
-//! fourth-order Runge-Kutta method on `(q, q̇)` with the inputs held; contact, torque
-//! saturation and gravity compensation are evaluated at every stage. After each
-//! sub-step the joint velocity is clamped to its limit and the position stopped at its
-//! limit (an inelastic stop: the velocity into the limit is zeroed). Any saturation
-//! sets [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
+//! Each step of length `dt` is split into sub-steps of the classical fourth-order
+//! Runge-Kutta method on `(q, q̇)` with the inputs held; contact, torque saturation
+//! and gravity compensation are evaluated at every stage. After each sub-step the
+//! joint velocity is clamped to its limit and the position stopped at its limit (an
+//! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
+//! [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
+//!
+//! **Adaptive sub-steps.** The number of sub-steps adapts to the stiffness of the
+//! contact ([`step_size`](super::step_size)): the first RK4 stage, at the step's start
+//! state, does not depend on the sub-step length, so it is evaluated first, together
+//! with the arm's mobility (`tr M^{-1}`, `tr J_c M^{-1} J_c^T`, from the same Cholesky
+//! factor); the bound on the fastest mode then sets the count, at least
+//! [`ArmSim::substeps`]. If a later stage meets a contact force that makes the bound
+//! exceed the allowance by more than `RETRY_SLACK` (an impact the start state did
+//! not predict), the step is redone from its start with the count that force needs.
+//! Free motion and the wiping contact at 10 N take one sub-step per millisecond.
 //!
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
 //! configuration-dependent `M(q)`) drifted by 10 % of the kinetic energy over 10 s of a
@@ -24,11 +34,15 @@
 //! `|λ h| < 2.78` for real and `|ω h| < 2.8` for oscillatory modes, is wider than
 //! semi-implicit Euler's `|ω h| < 2`. The stiffest modes in the wiping task are the
 //! contact spring (`ω = sqrt(k / m_n)`, `m_n` the tip's effective mass along the normal,
-//! 2.7 kg vertically at the default posture, so `ω h = 0.05` at `k = 1e5 N/m`,
-//! `h = 0.25 ms`) and the regularised friction, a tangential viscosity
-//! `mu f_n / v_eps` over the smallest tangential effective mass (0.25 kg at the default
-//! posture): `λ h = 0.4` at `f_n = 20 N` with the default material.
+//! 2.7 kg vertically at the default posture) and the regularised friction, a
+//! tangential viscosity `mu f_n / v_eps` over the smallest tangential effective mass
+//! (0.25 kg at the default posture): `λ h = 1.6` at `f_n = 20 N` with the default
+//! material and one sub-step per millisecond.
+//!
+//! The state's kinematics and mass matrix are cached: [`ArmSim::observe`] at the
+//! current state and the first stage of the next [`ArmSim::step`] share them.
 
+use super::cholesky;
 use super::contact::Surface;
 use super::coriolis::ctqd;
 use super::crba::crba;
@@ -36,7 +50,12 @@ use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity, rnea, RneaWork, GRAVITY};
 use super::spatial::SpatialInertia;
-use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Vector3};
+use super::step_size::{fastest_mode, planned_normal_force, substeps_for, Mobility, STIFF_BOUND};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// A step is redone when a stage's contact makes the fastest-mode bound exceed
+/// `STIFF_BOUND` by this factor with the planned sub-steps.
+const RETRY_SLACK: f64 = 1.5;
 
 /// The arm's state, parameters and workspaces.
 #[derive(Clone, Debug)]
@@ -49,7 +68,7 @@ pub struct ArmSim {
     pub qd: DVector<f64>,
     /// Viscous joint friction `d` (N m s/rad).
     pub joint_damping: f64,
-    /// Sub-steps per [`ArmSim::step`].
+    /// Fewest sub-steps per [`ArmSim::step`] (more when the contact needs them).
     pub substeps: usize,
     /// Add the model's gravity torques `g(q)` to the commanded torques (true on the robot).
     pub gravity_compensation: bool,
@@ -63,9 +82,16 @@ pub struct ArmSim {
     pub limit_reached: bool,
     /// The surface of the last step (what the contact force is computed against).
     pub surface: Surface,
+    /// Sub-steps the last step took.
+    pub last_substeps: usize,
     kin: Kinematics,
+    /// The configuration `kin` and `m_at` are valid at (`None`: not computed yet).
+    kin_at: Option<DVector<f64>>,
+    /// The mass matrix at `kin_at`.
+    m_at: DMatrix<f64>,
     rnea: RneaWork,
     composite: Vec<SpatialInertia>,
+    /// Factor work buffer (`M`, then `L` in its lower triangle).
     m: DMatrix<f64>,
     bias: DVector<f64>,
     grav: DVector<f64>,
@@ -74,6 +100,13 @@ pub struct ArmSim {
     acc: DVector<f64>,
     sum_v: DVector<f64>,
     sum_a: DVector<f64>,
+    q0: DVector<f64>,
+    qd0: DVector<f64>,
+    /// Buffers for the mobility: a row, and `L^{-1} J_c^T` transposed (3 x n).
+    row: DVector<f64>,
+    w: nalgebra::Matrix3xX<f64>,
+    /// Largest contact normal force met at a stage of this step (`None`: no contact).
+    stage_force: Option<f64>,
 }
 
 /// What the arm looks like at one state: the `robot` block's outputs.
@@ -139,6 +172,9 @@ impl ArmSim {
             tau_applied: DVector::zeros(n),
             limit_reached: false,
             surface: Surface::none(),
+            last_substeps: 0,
+            kin_at: None,
+            m_at: DMatrix::zeros(n, n),
             rnea: RneaWork::new(n),
             composite: vec![SpatialInertia::zero(); n],
             m: DMatrix::zeros(n, n),
@@ -149,10 +185,15 @@ impl ArmSim {
             acc: DVector::zeros(n),
             sum_v: DVector::zeros(n),
             sum_a: DVector::zeros(n),
+            q0: DVector::zeros(n),
+            qd0: DVector::zeros(n),
+            row: DVector::zeros(n),
+            w: nalgebra::Matrix3xX::zeros(n),
+            stage_force: None,
         };
-        sim.kin.update(&sim.chain, &sim.q);
-        crba(&sim.kin, &mut sim.composite, &mut sim.m);
-        if sim.m.clone().cholesky().is_none() {
+        sim.qs.copy_from(&sim.q);
+        sim.place_at_qs();
+        if sim.m_at.clone().cholesky().is_none() {
             return Err(ModelError(
                 "the mass matrix at q0 is not positive definite: some joint moves no mass or inertia".into(),
             ));
@@ -165,25 +206,70 @@ impl ArmSim {
         self.q.len()
     }
 
+    /// Kinematics and mass matrix at `qs` into `kin` and `m_at`, unless they are
+    /// there already (bit-identical either way).
+    fn place_at_qs(&mut self) {
+        if self.kin_at.as_ref() == Some(&self.qs) {
+            return;
+        }
+        self.kin.update(&self.chain, &self.qs);
+        crba(&self.kin, &mut self.composite, &mut self.m_at);
+        match &mut self.kin_at {
+            Some(at) => at.copy_from(&self.qs),
+            None => self.kin_at = Some(self.qs.clone()),
+        }
+    }
+
     /// Advances the state by `dt` with commanded torques `tau` (length n), the
     /// person's force `f_h` at the handle and the contact surface held.
     pub fn step(&mut self, dt: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, surface: &Surface) {
         self.surface = *surface;
-        self.limit_reached = false;
-        self.tau_applied.fill(0.0);
-        let steps = self.substeps.max(1);
-        let h = dt / steps as f64;
-        for _ in 0..steps {
-            self.substep(h, tau, f_h, t_h);
+        self.q0.copy_from(&self.q);
+        self.qd0.copy_from(&self.qd);
+        let mut planned: Option<usize> = None;
+        loop {
+            self.limit_reached = false;
+            self.tau_applied.fill(0.0);
+            self.stage_force = None;
+            // The first stage: at the start state, whatever the sub-step length.
+            self.qs.copy_from(&self.q);
+            self.qds.copy_from(&self.qd);
+            let start = self.accel(tau, f_h, t_h, 1.0 / 6.0, true);
+            let steps = match planned {
+                Some(s) => s,
+                None => {
+                    let (mob, p, v) = start.expect("mobility is asked for");
+                    let f_n = planned_normal_force(&self.surface, &p, &v, dt);
+                    substeps_for(fastest_mode(&mob, self.joint_damping, &self.surface, f_n), dt, self.substeps)
+                }
+            };
+            let h = dt / steps as f64;
+            for k in 0..steps {
+                self.substep(h, tau, f_h, t_h, k == 0);
+            }
+            self.last_substeps = steps;
+            let mob = start.map(|s| s.0).unwrap_or_default();
+            let met = fastest_mode(&mob, self.joint_damping, &self.surface, self.stage_force);
+            let needed = substeps_for(met, dt, self.substeps);
+            if planned.is_some() || (met * h) <= STIFF_BOUND * RETRY_SLACK || needed <= steps {
+                self.tau_applied /= steps as f64;
+                return;
+            }
+            // An impact the start state did not show: again from the start, finer.
+            planned = Some(needed);
+            self.q.copy_from(&self.q0);
+            self.qd.copy_from(&self.qd0);
         }
-        self.tau_applied /= steps as f64;
     }
 
-    /// One classical Runge-Kutta (RK4) sub-step of `(q, q̇)`, then the limits.
-    fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>) {
+    /// One classical Runge-Kutta (RK4) sub-step of `(q, q̇)`, then the limits. With
+    /// `first_known`, `acc` already holds the first stage at `(q, q̇)`.
+    fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, first_known: bool) {
         self.qs.copy_from(&self.q);
         self.qds.copy_from(&self.qd);
-        self.accel(tau, f_h, t_h, 1.0 / 6.0);
+        if !first_known {
+            self.accel(tau, f_h, t_h, 1.0 / 6.0, false);
+        }
         self.sum_v.copy_from(&self.qds);
         self.sum_a.copy_from(&self.acc);
         for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
@@ -191,7 +277,7 @@ impl ArmSim {
             self.qs.axpy(c * h, &self.qds, 1.0);
             self.qds.copy_from(&self.qd);
             self.qds.axpy(c * h, &self.acc, 1.0);
-            self.accel(tau, f_h, t_h, w / 6.0);
+            self.accel(tau, f_h, t_h, w / 6.0, false);
             self.sum_v.axpy(w, &self.qds, 1.0);
             self.sum_a.axpy(w, &self.acc, 1.0);
         }
@@ -218,13 +304,21 @@ impl ArmSim {
     }
 
     /// `q̈` at the stage state `(qs, qds)` into `acc`; adds `weight (τ_m - g)` to
-    /// `tau_applied`.
-    fn accel(&mut self, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, weight: f64) {
+    /// `tau_applied` and keeps the largest contact normal force in `stage_force`.
+    /// With `mobility`, also returns the arm's [`Mobility`] and the tip's position and
+    /// velocity at this state.
+    fn accel(
+        &mut self,
+        tau: &[f64],
+        f_h: &Vector3<f64>,
+        t_h: &Vector3<f64>,
+        weight: f64,
+        mobility: bool,
+    ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
         let n = self.dof();
-        self.kin.update(&self.chain, &self.qs);
+        self.place_at_qs();
         rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
         let v_last = self.rnea.v[n - 1];
-        crba(&self.kin, &mut self.composite, &mut self.m);
         if self.gravity_compensation {
             gravity(&self.kin, &GRAVITY, &mut self.grav);
         } else {
@@ -241,24 +335,58 @@ impl ArmSim {
             self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
         }
         let tip = self.kin.tip(&self.chain).pos;
-        let f_c = self.surface.force(&tip, &v_last.point_velocity(&tip));
+        let v_tip = v_last.point_velocity(&tip);
+        let f_c = self.surface.force(&tip, &v_tip);
+        if self.surface.stiffness > 0.0 && self.surface.penetration(&tip) > 0.0 {
+            let f_n = -f_c.dot(&self.surface.normal);
+            self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
+        }
         self.kin.add_point_force(&tip, &f_c, &mut self.acc);
         let handle = self.kin.point_on_last(&self.handle);
         self.kin.add_wrench(&handle, f_h, t_h, &mut self.acc);
         // q̈ = M^{-1} rhs, factorising M in its own buffer.
-        let chol = Cholesky::new_unchecked(std::mem::replace(&mut self.m, DMatrix::zeros(0, 0)));
-        chol.solve_mut(&mut self.acc);
-        self.m = chol.unpack_dirty();
-        if self.acc.iter().any(|x| !x.is_finite()) {
+        self.m.copy_from(&self.m_at);
+        let ok = cholesky::factor_solve(self.m.as_mut_slice(), n, self.acc.as_mut_slice());
+        if !ok || self.acc.iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
+            return mobility.then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
         }
+        mobility.then(|| (self.mobility(&tip), tip, v_tip))
+    }
+
+    /// `tr(M^{-1}) = |L^{-1}|²` (Frobenius) and `A = W^T W`, `W = L^{-1} J_c^T`, from
+    /// the factor `L` in `m`, `J_c` the linear Jacobian of the tip point `tip`.
+    fn mobility(&mut self, tip: &Vector3<f64>) -> Mobility {
+        let n = self.dof();
+        let mut mob = Mobility::default();
+        for c in 0..n {
+            self.row.fill(0.0);
+            self.row[c] = 1.0;
+            cholesky::forward(self.m.as_slice(), n, self.row.as_mut_slice());
+            mob.tr_minv += self.row.norm_squared();
+        }
+        for (i, s) in self.kin.s.iter().enumerate() {
+            self.w.column_mut(i).copy_from(&s.point_velocity(tip));
+        }
+        for axis in 0..3 {
+            for i in 0..n {
+                self.row[i] = self.w[(axis, i)];
+            }
+            cholesky::forward(self.m.as_slice(), n, self.row.as_mut_slice());
+            for i in 0..n {
+                self.w[(axis, i)] = self.row[i];
+            }
+        }
+        mob.a = &self.w * self.w.transpose();
+        mob
     }
 
     /// The outputs at the current state, into `obs`. The contact force uses the
     /// surface of the last step (none before the first step).
     pub fn observe(&mut self, obs: &mut Observation) {
         let n = self.dof();
-        self.kin.update(&self.chain, &self.q);
+        self.qs.copy_from(&self.q);
+        self.place_at_qs();
         self.kin.velocities(&self.qd, &mut self.rnea.v);
         let v_last = self.rnea.v[n - 1];
         let tip = self.kin.tip(&self.chain);
@@ -267,7 +395,7 @@ impl ArmSim {
         obs.v = v_last.point_velocity(&tip.pos);
         obs.w = v_last.ang;
         self.kin.jacobian(&tip.pos, &mut obs.jac);
-        crba(&self.kin, &mut self.composite, &mut obs.m);
+        obs.m.copy_from(&self.m_at);
         ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
         obs.handle_p = self.kin.point_on_last(&self.handle);
         obs.handle_v = v_last.point_velocity(&obs.handle_p);
@@ -277,9 +405,9 @@ impl ArmSim {
     /// Kinetic energy `½ q̇^T M q̇` and potential energy `-Σ m_i gravity · c_i`
     /// (zero at the base origin's height) at the current state (J).
     pub fn energy(&mut self) -> (f64, f64) {
-        self.kin.update(&self.chain, &self.q);
-        crba(&self.kin, &mut self.composite, &mut self.m);
-        self.m.mul_to(&self.qd, &mut self.acc);
+        self.qs.copy_from(&self.q);
+        self.place_at_qs();
+        self.m_at.mul_to(&self.qd, &mut self.acc);
         let kinetic = 0.5 * self.qd.dot(&self.acc);
         let potential = -self.kin.inertia.iter().map(|b| GRAVITY.dot(&b.h)).sum::<f64>();
         (kinetic, potential)

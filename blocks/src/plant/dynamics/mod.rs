@@ -7,12 +7,15 @@
 //! - [`crba`]: composite-rigid-body mass matrix `M`;
 //! - [`coriolis`]: `C(q, q̇)^T q̇` for the momentum observer;
 //! - [`contact`]: penalty contact of the tool tip with a plane;
-//! - [`integrate`]: the sub-stepped RK4 integrator with limits and contact ([`ArmSim`]);
+//! - [`cholesky`]: in-place Cholesky factor and solves of `M` (unrolled for 7 joints);
+//! - [`step_size`]: how many RK4 sub-steps the contact's stiffness needs;
+//! - [`integrate`]: the adaptively sub-stepped RK4 integrator with limits and contact ([`ArmSim`]);
 //! - [`ik`]: damped-least-squares inverse kinematics of the tip (set-up only).
 //!
 //! Everything is in the base frame {B} (z up, gravity along -z). After set-up,
 //! nothing here allocates except [`ik`].
 
+pub mod cholesky;
 pub mod contact;
 pub mod coriolis;
 pub mod crba;
@@ -22,6 +25,7 @@ pub mod kinematics;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+pub mod step_size;
 
 #[cfg(test)]
 mod pinocchio_tests;
