@@ -25,6 +25,9 @@
 //! [`ArmSim::substeps`]. If a later stage meets a contact force that makes the bound
 //! exceed the allowance by more than `RETRY_SLACK` (an impact the start state did
 //! not predict), the step is redone from its start with the count that force needs.
+//! A step in which the tip enters or leaves the surface (predicted from the start
+//! state, or met at a stage) takes at least `CROSSING_SUBSTEPS`: the penalty force's
+//! kink at zero penetration leaves RK4 only first-order accurate over that step.
 //! Free motion and the wiping contact at 10 N take one sub-step per millisecond.
 //!
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
@@ -50,7 +53,7 @@ use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity, rnea, RneaWork, GRAVITY};
 use super::spatial::SpatialInertia;
-use super::step_size::{fastest_mode, planned_normal_force, substeps_for, Mobility, STIFF_BOUND};
+use super::step_size::{crosses, fastest_mode, planned_normal_force, substeps_for, Mobility, CROSSING_SUBSTEPS, STIFF_BOUND};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// A step is redone when a stage's contact makes the fastest-mode bound exceed
@@ -107,6 +110,8 @@ pub struct ArmSim {
     w: nalgebra::Matrix3xX<f64>,
     /// Largest contact normal force met at a stage of this step (`None`: no contact).
     stage_force: Option<f64>,
+    /// A stage of this step had the tip out of a surface.
+    stage_free: bool,
 }
 
 /// What the arm looks like at one state: the `robot` block's outputs.
@@ -190,6 +195,7 @@ impl ArmSim {
             row: DVector::zeros(n),
             w: nalgebra::Matrix3xX::zeros(n),
             stage_force: None,
+            stage_free: false,
         };
         sim.qs.copy_from(&sim.q);
         sim.place_at_qs();
@@ -231,6 +237,7 @@ impl ArmSim {
             self.limit_reached = false;
             self.tau_applied.fill(0.0);
             self.stage_force = None;
+            self.stage_free = false;
             // The first stage: at the start state, whatever the sub-step length.
             self.qs.copy_from(&self.q);
             self.qds.copy_from(&self.qd);
@@ -240,7 +247,12 @@ impl ArmSim {
                 None => {
                     let (mob, p, v) = start.expect("mobility is asked for");
                     let f_n = planned_normal_force(&self.surface, &p, &v, dt);
-                    substeps_for(fastest_mode(&mob, self.joint_damping, &self.surface, f_n), dt, self.substeps)
+                    let s = substeps_for(fastest_mode(&mob, self.joint_damping, &self.surface, f_n), dt, self.substeps);
+                    if crosses(&self.surface, &p, &v, dt) {
+                        s.max(CROSSING_SUBSTEPS)
+                    } else {
+                        s
+                    }
                 }
             };
             let h = dt / steps as f64;
@@ -250,12 +262,17 @@ impl ArmSim {
             self.last_substeps = steps;
             let mob = start.map(|s| s.0).unwrap_or_default();
             let met = fastest_mode(&mob, self.joint_damping, &self.surface, self.stage_force);
-            let needed = substeps_for(met, dt, self.substeps);
-            if planned.is_some() || (met * h) <= STIFF_BOUND * RETRY_SLACK || needed <= steps {
+            let mut needed = substeps_for(met, dt, self.substeps);
+            let crossed = self.stage_force.is_some() && self.stage_free;
+            if crossed {
+                needed = needed.max(CROSSING_SUBSTEPS);
+            }
+            let stiff = (met * h) > STIFF_BOUND * RETRY_SLACK;
+            if planned.is_some() || needed <= steps || !(stiff || crossed) {
                 self.tau_applied /= steps as f64;
                 return;
             }
-            // An impact the start state did not show: again from the start, finer.
+            // An impact or a lift-off the start state did not show: again from the start, finer.
             planned = Some(needed);
             self.q.copy_from(&self.q0);
             self.qd.copy_from(&self.qd0);
@@ -304,7 +321,8 @@ impl ArmSim {
     }
 
     /// `q̈` at the stage state `(qs, qds)` into `acc`; adds `weight (τ_m - g)` to
-    /// `tau_applied` and keeps the largest contact normal force in `stage_force`.
+    /// `tau_applied`, keeps the largest contact normal force in `stage_force` and
+    /// notes a stage out of the surface in `stage_free`.
     /// With `mobility`, also returns the arm's [`Mobility`] and the tip's position and
     /// velocity at this state.
     fn accel(
@@ -337,9 +355,13 @@ impl ArmSim {
         let tip = self.kin.tip(&self.chain).pos;
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
-        if self.surface.stiffness > 0.0 && self.surface.penetration(&tip) > 0.0 {
-            let f_n = -f_c.dot(&self.surface.normal);
-            self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
+        if self.surface.stiffness > 0.0 {
+            if self.surface.penetration(&tip) > 0.0 {
+                let f_n = -f_c.dot(&self.surface.normal);
+                self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
+            } else {
+                self.stage_free = true;
+            }
         }
         self.kin.add_point_force(&tip, &f_c, &mut self.acc);
         let handle = self.kin.point_on_last(&self.handle);

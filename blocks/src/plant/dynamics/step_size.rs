@@ -26,6 +26,12 @@ use nalgebra::{Matrix3, Vector3};
 /// Largest `|s| h` allowed for the bound `|s|` of the fastest mode.
 pub const STIFF_BOUND: f64 = 2.5;
 
+/// Fewest sub-steps of a tick in which the tip enters or leaves the surface: the
+/// penalty force has a kink at zero penetration, across which RK4's error is of
+/// first order in the sub-step (measured over Experiment 1: the contact force off a
+/// 16-sub-step reference by 28 mN at one re-contact with one sub-step, 4 mN with 4).
+pub const CROSSING_SUBSTEPS: usize = 8;
+
 /// Most sub-steps per tick (guards a surface without friction regularisation,
 /// `v_eps = 0`, whose friction is infinitely stiff).
 pub const MAX_SUBSTEPS: usize = 64;
@@ -71,6 +77,16 @@ pub fn planned_normal_force(surface: &Surface, p: &Vector3<f64>, v: &Vector3<f64
     let d_dot = v.dot(&surface.normal).max(0.0);
     let d_max = d.max(d + d_dot * dt);
     (d_max > 0.0).then(|| surface.stiffness * d_max + surface.damping * d_dot)
+}
+
+/// True if the tip at `p` moving with `v` enters or leaves the surface within `dt`
+/// at its present speed.
+pub fn crosses(surface: &Surface, p: &Vector3<f64>, v: &Vector3<f64>, dt: f64) -> bool {
+    if surface.stiffness <= 0.0 {
+        return false;
+    }
+    let d = surface.penetration(p);
+    (d > 0.0) != (d + v.dot(&surface.normal) * dt > 0.0)
 }
 
 /// Sub-steps for a tick of `dt` with the fastest mode `rate`: at least `min`, at
@@ -136,5 +152,12 @@ mod tests {
         assert_eq!(planned_normal_force(&s, &p, &Vector3::new(0.0, 0.0, 0.5), 1e-3), None);
         assert_eq!(planned_normal_force(&s, &p, &Vector3::new(0.0, 0.0, -0.1), 1e-3), None);
         assert_eq!(planned_normal_force(&Surface::none(), &p, &Vector3::zeros(), 1e-3), None);
+        // Entering, leaving, staying out, staying in.
+        assert!(crosses(&s, &p, &Vector3::new(0.0, 0.0, -0.5), 1e-3));
+        assert!(!crosses(&s, &p, &Vector3::new(0.0, 0.0, -0.1), 1e-3));
+        let inside = Vector3::new(0.5, 0.0, 0.2998);
+        assert!(crosses(&s, &inside, &Vector3::new(0.0, 0.0, 0.5), 1e-3));
+        assert!(!crosses(&s, &inside, &Vector3::new(0.0, 0.0, 0.1), 1e-3));
+        assert!(!crosses(&Surface::none(), &inside, &Vector3::new(0.0, 0.0, 0.5), 1e-3));
     }
 }
