@@ -68,17 +68,23 @@ use std::f64::consts::TAU;
 
 /// The periodic basis `Psi_j(Phi) = exp(h (cos(Phi - c_j) - 1))` with `N` evenly
 /// spaced centres `c_j = 2 pi (j - 1) / N`.
+///
+/// `cos(Phi - c_j) = cos Phi cos c_j + sin Phi sin c_j` with the centres' cosines and
+/// sines computed once: one `sin_cos` per evaluation instead of `N` cosines.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicBasis {
     centers: Vec<f64>,
+    /// `(cos c_j, sin c_j)`.
+    trig: Vec<(f64, f64)>,
     h: f64,
 }
 
 impl PeriodicBasis {
     /// `n` kernels of width `h` (both must be positive; callers validate).
     pub fn new(n: usize, h: f64) -> Self {
-        let centers = (0..n).map(|j| TAU * j as f64 / n as f64).collect();
-        Self { centers, h }
+        let centers: Vec<f64> = (0..n).map(|j| TAU * j as f64 / n as f64).collect();
+        let trig = centers.iter().map(|c| (c.cos(), c.sin())).collect();
+        Self { centers, trig, h }
     }
 
     /// Number of kernels `N`.
@@ -103,9 +109,44 @@ impl PeriodicBasis {
 
     /// Writes `Psi_j(phi)` for every kernel into `psi` (length `N`).
     pub fn eval(&self, phi: f64, psi: &mut [f64]) {
-        for (p, c) in psi.iter_mut().zip(&self.centers) {
-            *p = (self.h * ((phi - c).cos() - 1.0)).exp();
+        let (sin, cos) = phi.sin_cos();
+        for (p, (cos_c, sin_c)) in psi.iter_mut().zip(&self.trig) {
+            let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
+            *p = (self.h * (cos_diff - 1.0)).exp();
         }
+    }
+}
+
+/// A [`PeriodicBasis`] with the activations at the last phase it was evaluated at:
+/// asking again for the same phase (the two middle stages of an RK4 step, the output
+/// and the learning step of one tick) returns them without recomputing
+/// (bit-identical).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CachedBasis {
+    basis: PeriodicBasis,
+    phi: Option<f64>,
+    psi: Vec<f64>,
+}
+
+impl CachedBasis {
+    /// Caches `basis`'s activations.
+    pub fn new(basis: PeriodicBasis) -> Self {
+        let n = basis.len();
+        Self { basis, phi: None, psi: vec![0.0; n] }
+    }
+
+    /// The basis.
+    pub fn basis(&self) -> &PeriodicBasis {
+        &self.basis
+    }
+
+    /// `Psi_j(phi)` for every kernel.
+    pub fn eval(&mut self, phi: f64) -> &[f64] {
+        if self.phi != Some(phi) {
+            self.basis.eval(phi, &mut self.psi);
+            self.phi = Some(phi);
+        }
+        &self.psi
     }
 }
 
@@ -206,12 +247,29 @@ mod tests {
         let b = PeriodicBasis::new(30, 150.0);
         let mut psi = vec![0.0; 30];
         b.eval(b.centers()[7], &mut psi);
-        assert_eq!(psi[7], 1.0);
+        assert!((psi[7] - 1.0).abs() < 1e-12, "{}", psi[7]);
         assert!(psi[6] < 0.05 && psi[8] < 0.05);
         let mut psi2 = vec![0.0; 30];
         b.eval(b.centers()[7] + TAU, &mut psi2);
         for (a, c) in psi.iter().zip(&psi2) {
             assert!((a - c).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn basis_matches_the_direct_formula_and_the_cache_is_exact() {
+        let b = PeriodicBasis::new(30, 150.0);
+        let mut psi = vec![0.0; 30];
+        let mut cached = CachedBasis::new(b.clone());
+        for k in 0..1000 {
+            let phi = k as f64 * 0.0137 - 1.0;
+            b.eval(phi, &mut psi);
+            for (p, c) in psi.iter().zip(b.centers()) {
+                let direct = (150.0 * ((phi - c).cos() - 1.0)).exp();
+                assert!((p - direct).abs() <= 1e-12 * direct.max(1e-300) + 1e-300, "{phi} {c}: {p} vs {direct}");
+            }
+            assert_eq!(cached.eval(phi), &psi[..]);
+            assert_eq!(cached.eval(phi), &psi[..]);
         }
     }
 

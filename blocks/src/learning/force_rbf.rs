@@ -35,7 +35,7 @@
 //! | `lambda` | 0.999 (paper) | 1 | RLS forgetting factor, per tick |
 //! | `rls_p0` | 1 | 1 | initial and maximal inverse covariance |
 
-use super::basis::{KernelRls, PeriodicBasis};
+use super::basis::{CachedBasis, KernelRls, PeriodicBasis};
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -43,22 +43,21 @@ use pa_graph_engine::{
 /// Pure core of the force profile learner, eqs. (16)-(17).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ForceRbf {
-    basis: PeriodicBasis,
+    basis: CachedBasis,
     rls: KernelRls,
-    psi: Vec<f64>,
 }
 
 impl ForceRbf {
     /// `n` kernels of width `h`, forgetting factor `lambda`, initial covariance `p0`.
     pub fn new(n: usize, h: f64, lambda: f64, p0: f64) -> Self {
-        Self { basis: PeriodicBasis::new(n, h), rls: KernelRls::new(3, n, lambda, p0), psi: vec![0.0; n] }
+        Self { basis: CachedBasis::new(PeriodicBasis::new(n, h)), rls: KernelRls::new(3, n, lambda, p0) }
     }
 
     /// The learned force `F_d` at phase `phi`, eq. (16) before rotation.
     pub fn force(&mut self, phi: f64) -> [f64; 3] {
-        self.basis.eval(phi, &mut self.psi);
+        let psi = self.basis.eval(phi);
         let mut f = [0.0; 3];
-        self.rls.predict(&self.psi, &mut f);
+        self.rls.predict(psi, &mut f);
         f
     }
 
@@ -69,8 +68,8 @@ impl ForceRbf {
             return;
         }
         let target = [-f_c[0], -f_c[1], -f_c[2]];
-        self.basis.eval(phi, &mut self.psi);
-        self.rls.update(&self.psi, &target, 1.0 - kappa.clamp(0.0, 1.0));
+        let psi = self.basis.eval(phi);
+        self.rls.update(psi, &target, 1.0 - kappa.clamp(0.0, 1.0));
     }
 
     /// The weights `w^f` (axis-major, `w[i * N + j]`).

@@ -80,7 +80,7 @@
 //! | `omega_min` | 0.1 | rad/s | slowest `Omega` that is learned from |
 //! | `max_step` | 0.001 | s | longest integration sub-step |
 
-use super::basis::{KernelRls, PeriodicBasis};
+use super::basis::{CachedBasis, KernelRls, PeriodicBasis};
 use super::savgol::SavitzkyGolay;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -119,7 +119,7 @@ type State = [f64; 7];
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicDmp {
     cfg: DmpConfig,
-    basis: PeriodicBasis,
+    basis: CachedBasis,
     rls: KernelRls,
     sg: SavitzkyGolay,
     x: State,
@@ -131,21 +131,19 @@ pub struct PeriodicDmp {
     head: usize,
     /// Consecutive samples in the ring since the last reset (saturates at the length).
     valid: usize,
-    psi: Vec<f64>,
     initialised: bool,
 }
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
 fn deriv(
     cfg: &DmpConfig,
-    basis: &PeriodicBasis,
+    basis: &mut CachedBasis,
     rls: &KernelRls,
-    psi: &mut [f64],
     omega: f64,
     g: &[f64],
     x: &State,
 ) -> State {
-    basis.eval(x[0], psi);
+    let psi = basis.eval(x[0]);
     let mut f = [0.0; 3];
     rls.predict(psi, &mut f);
     let mut dx = [0.0; 7];
@@ -165,7 +163,7 @@ impl PeriodicDmp {
         let sg = SavitzkyGolay::new(cfg.half_width, cfg.dt)?;
         let len = sg.len();
         Some(Self {
-            basis: PeriodicBasis::new(cfg.n, cfg.h),
+            basis: CachedBasis::new(PeriodicBasis::new(cfg.n, cfg.h)),
             rls: KernelRls::new(3, cfg.n, cfg.lambda, cfg.rls_p0),
             sg,
             x: [0.0; 7],
@@ -175,7 +173,6 @@ impl PeriodicDmp {
             ring_omega: vec![0.0; len],
             head: 0,
             valid: 0,
-            psi: vec![0.0; cfg.n],
             initialised: false,
             cfg,
         })
@@ -228,8 +225,8 @@ impl PeriodicDmp {
             *f = acc / (omega_c * omega_c) - a_y * (beta_y * (g[i] - ps) - vs / omega_c);
             // eq. (15)
         }
-        self.basis.eval(phi_c, &mut self.psi);
-        self.rls.update(&self.psi, &f_s, 1.0 - kappa.clamp(0.0, 1.0)); // eqs. (12)-(14)
+        let psi = self.basis.eval(phi_c);
+        self.rls.update(psi, &f_s, 1.0 - kappa.clamp(0.0, 1.0)); // eqs. (12)-(14)
     }
 
     /// RK4 of the phase and eqs. (10)-(11) over `dt`.
@@ -239,13 +236,13 @@ impl PeriodicDmp {
         }
         let n_sub = (dt / self.cfg.max_step).ceil().max(1.0) as usize;
         let h = dt / n_sub as f64;
-        let (cfg, basis, rls, psi) = (&self.cfg, &self.basis, &self.rls, &mut self.psi);
+        let (cfg, basis, rls) = (&self.cfg, &mut self.basis, &self.rls);
         let mut x = self.x;
         for _ in 0..n_sub {
-            let k1 = deriv(cfg, basis, rls, psi, omega, g, &x);
-            let k2 = deriv(cfg, basis, rls, psi, omega, g, &add(&x, &k1, 0.5 * h));
-            let k3 = deriv(cfg, basis, rls, psi, omega, g, &add(&x, &k2, 0.5 * h));
-            let k4 = deriv(cfg, basis, rls, psi, omega, g, &add(&x, &k3, h));
+            let k1 = deriv(cfg, basis, rls, omega, g, &x);
+            let k2 = deriv(cfg, basis, rls, omega, g, &add(&x, &k1, 0.5 * h));
+            let k3 = deriv(cfg, basis, rls, omega, g, &add(&x, &k2, 0.5 * h));
+            let k4 = deriv(cfg, basis, rls, omega, g, &add(&x, &k3, h));
             for j in 0..7 {
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
@@ -273,7 +270,7 @@ impl PeriodicDmp {
     /// for inspection and tests, not for the tick.
     pub fn forcing(&self, phi: f64) -> [f64; 3] {
         let mut psi = vec![0.0; self.cfg.n];
-        self.basis.eval(phi, &mut psi);
+        self.basis.basis().eval(phi, &mut psi);
         let mut f = [0.0; 3];
         self.rls.predict(&psi, &mut f);
         f
