@@ -39,7 +39,7 @@
 //! Anti-windup: frozen while `κ = 0` or out of contact (`|F_c| <
 //! contact_force`), and clamped to `|K_I I| <= integral_max`.
 
-use super::gains::{damping, k_max};
+use super::gains::k_max;
 use super::inertia::TaskInertia;
 use super::null_space::NullSpace;
 use super::orientation::{desired_orientation, orientation_error, rotation_vector};
@@ -270,9 +270,10 @@ impl HybridCore {
         let p_n = Matrix3::identity() - p_task;
 
         // eq. (22), K_d(κ), and D_d(κ) from the Cartesian inertia.
-        self.inertia.update(u.j, u.m);
-        let k_d = k_max(g.k_t, g.k_r) * kappa;
-        let d_d = damping(&k_d, &self.inertia.lambda_sqrt, &self.inertia.lambda_isqrt, g.zeta);
+        let k_full = k_max(g.k_t, g.k_r);
+        self.inertia.update(u.j, u.m, &k_full);
+        let k_d = k_full * kappa;
+        let d_d = self.inertia.damping(kappa, g.zeta); // = gains::damping(&k_d, Λ^{1/2}, Λ^{-1/2}, ζ)
 
         // eq. (19): spring (variable part through the tank) and damper.
         let f_spring = apply_u(&p, &k_d.component_mul(&x_err)) * alpha;

@@ -1,13 +1,27 @@
 //! The Cartesian (task-space) inertia `Λ = (J M^{-1} J^T)^{-1}` at the tool tip,
-//! its square root, and solves with the joint mass matrix `M`, all without
-//! allocating: the buffers are sized once for `n` joints.
+//! the critical damping of eq. (19) it gives with the stiffness, and solves with the
+//! joint mass matrix `M`, all without allocating: the buffers are sized once for `n`
+//! joints.
 //!
 //! `Λ` sets the critical damping of eq. (19) (see [`super::gains`]) and the
 //! dynamically consistent null-space projector (see [`super::null_space`]).
-//! Near a singularity `J M^{-1} J^T` loses rank: its eigenvalues are floored at
+//!
+//! **One eigen-decomposition per tick.** The modal damping
+//! `D_d = 2 ζ Λ^{1/2} (Λ^{-1/2} K_d Λ^{-1/2})^{1/2} Λ^{1/2}` of [`super::gains`] is
+//! `2 ζ` times the matrix geometric mean `Λ # K_d`, which is symmetric in its two
+//! arguments; with `K_d = κ K` (`K = K_max` diagonal, positive) and
+//! `G = K^{1/2} A K^{1/2} = U diag(g) U^T`, `A = J M^{-1} J^T`:
+//! `Λ = K^{1/2} U diag(1/g) U^T K^{1/2}` and
+//! `D_d = 2 ζ sqrt(κ) K^{1/2} U diag(g^{-1/2}) U^T K^{1/2}`. So one symmetric
+//! eigen-decomposition of `G` gives both, where the direct formula needs two (of `A`,
+//! then of `Λ^{-1/2} K Λ^{-1/2}`). A stiffness with a zero entry falls back to that
+//! direct formula.
+//!
+//! Near a singularity `A` (and `G`) loses rank: the eigenvalues are floored at
 //! `EIG_FLOOR` times the largest, so `Λ` stays finite (large in the singular
 //! direction, where `J^T` maps almost nothing to the joints anyway).
 
+use super::gains::damping;
 use nalgebra::{Matrix6, Vector6};
 
 /// Relative floor of the eigenvalues of `J M^{-1} J^T` before inversion.
@@ -17,6 +31,15 @@ pub const EIG_FLOOR: f64 = 1e-8;
 /// (column-major, lower triangle read) into the lower triangle of `l`.
 /// Returns false if `m` is not numerically positive definite.
 pub fn cholesky(m: &[f64], l: &mut [f64], n: usize) -> bool {
+    if n == 7 {
+        cholesky_n(m, l, 7)
+    } else {
+        cholesky_n(m, l, n)
+    }
+}
+
+#[inline(always)]
+fn cholesky_n(m: &[f64], l: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut d = m[j + n * j];
         for k in 0..j {
@@ -40,6 +63,15 @@ pub fn cholesky(m: &[f64], l: &mut [f64], n: usize) -> bool {
 
 /// Solves `L L^T y = b` in place (`b` becomes `y`), `l` from [`cholesky`].
 pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
+    if n == 7 {
+        cholesky_solve_n(l, 7, b)
+    } else {
+        cholesky_solve_n(l, n, b)
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve_n(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -56,7 +88,7 @@ pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
-/// `Λ`, `Λ^{1/2}` and the factor of `M` for one configuration.
+/// `Λ`, the unit critical damping and the factor of `M` for one configuration.
 #[derive(Clone, Debug)]
 pub struct TaskInertia {
     n: usize,
@@ -66,10 +98,8 @@ pub struct TaskInertia {
     minv_jt: Vec<f64>,
     /// The Cartesian inertia `Λ` (kg, kg m, kg m^2 blocks).
     pub lambda: Matrix6<f64>,
-    /// Its symmetric square root `Λ^{1/2}`.
-    pub lambda_sqrt: Matrix6<f64>,
-    /// The inverse square root `Λ^{-1/2} = (J M^{-1} J^T)^{1/2}` (floored as `Λ`).
-    pub lambda_isqrt: Matrix6<f64>,
+    /// `Λ # K`: the critical damping [`Self::damping`] at `κ = 1`, `ζ = 1/2`.
+    pub d_unit: Matrix6<f64>,
     /// False when `M` was not positive definite and its diagonal was used.
     pub m_ok: bool,
 }
@@ -82,16 +112,16 @@ impl TaskInertia {
             l: vec![0.0; n * n],
             minv_jt: vec![0.0; n * 6],
             lambda: Matrix6::zeros(),
-            lambda_sqrt: Matrix6::zeros(),
-            lambda_isqrt: Matrix6::zeros(),
+            d_unit: Matrix6::zeros(),
             m_ok: true,
         }
     }
 
-    /// Recomputes everything from the Jacobian `j` (`6 x n`) and the mass
-    /// matrix `m` (`n x n`), both column-major. If `M` is not positive
-    /// definite its diagonal (entries <= 0 replaced by 1) is used instead.
-    pub fn update(&mut self, j: &[f64], m: &[f64]) {
+    /// Recomputes everything from the Jacobian `j` (`6 x n`), the mass matrix `m`
+    /// (`n x n`), both column-major, and the diagonal `k` of the stiffness `K_max`
+    /// (entries < 0 taken as 0). If `M` is not positive definite its diagonal
+    /// (entries <= 0 replaced by 1) is used instead.
+    pub fn update(&mut self, j: &[f64], m: &[f64], k: &Vector6<f64>) {
         let n = self.n;
         self.m_ok = cholesky(m, &mut self.l, n);
         if !self.m_ok {
@@ -104,8 +134,8 @@ impl TaskInertia {
         // M^{-1} J^T, column c = M^{-1} (row c of J).
         for c in 0..6 {
             let col = &mut self.minv_jt[c * n..(c + 1) * n];
-            for (k, x) in col.iter_mut().enumerate() {
-                *x = j[c + 6 * k];
+            for (kk, x) in col.iter_mut().enumerate() {
+                *x = j[c + 6 * kk];
             }
             cholesky_solve(&self.l, n, col);
         }
@@ -114,8 +144,8 @@ impl TaskInertia {
         for r in 0..6 {
             for c in 0..6 {
                 let mut s = 0.0;
-                for k in 0..n {
-                    s += j[r + 6 * k] * self.minv_jt[k + n * c];
+                for kk in 0..n {
+                    s += j[r + 6 * kk] * self.minv_jt[kk + n * c];
                 }
                 a[(r, c)] = s;
             }
@@ -125,31 +155,59 @@ impl TaskInertia {
             self.clear();
             return;
         }
-        let eig = a.symmetric_eigen();
-        let a_max = eig.eigenvalues.max();
-        if a_max.is_nan() || a_max <= 0.0 {
-            // J = 0: no task space, no inertia to damp.
-            self.clear();
-            return;
+        let k = k.map(|x| x.max(0.0));
+        if k.iter().all(|x| *x > 0.0 && x.is_finite()) {
+            // G = K^{1/2} A K^{1/2}: one decomposition for Λ and Λ # K.
+            let ks = k.map(f64::sqrt);
+            let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
+            let Some((inv, v)) = floored_inverse_eigen(&g) else {
+                self.clear();
+                return;
+            };
+            let vs = Matrix6::from_fn(|r, c| ks[r] * v[(r, c)]); // K^{1/2} U
+            self.lambda = vs * Matrix6::from_diagonal(&inv) * vs.transpose();
+            self.d_unit = vs * Matrix6::from_diagonal(&inv.map(f64::sqrt)) * vs.transpose();
+        } else {
+            let Some((inv, v)) = floored_inverse_eigen(&a) else {
+                self.clear();
+                return;
+            };
+            self.lambda = v * Matrix6::from_diagonal(&inv) * v.transpose();
+            let lambda_sqrt = v * Matrix6::from_diagonal(&inv.map(f64::sqrt)) * v.transpose();
+            let lambda_isqrt = v * Matrix6::from_diagonal(&inv.map(|x| 1.0 / x.sqrt())) * v.transpose();
+            self.d_unit = damping(&k, &lambda_sqrt, &lambda_isqrt, 0.5);
         }
-        let floor = a_max * EIG_FLOOR;
-        let inv = Vector6::from_fn(|i, _| 1.0 / eig.eigenvalues[i].max(floor));
-        let v = eig.eigenvectors;
-        self.lambda = v * Matrix6::from_diagonal(&inv) * v.transpose();
-        self.lambda_sqrt = v * Matrix6::from_diagonal(&inv.map(f64::sqrt)) * v.transpose();
-        self.lambda_isqrt = v * Matrix6::from_diagonal(&inv.map(|x| 1.0 / x.sqrt())) * v.transpose();
+        self.lambda = (self.lambda + self.lambda.transpose()) * 0.5;
+        self.d_unit = (self.d_unit + self.d_unit.transpose()) * 0.5;
+    }
+
+    /// The critical damping `D_d(κ) = 2 ζ Λ # (κ K_max) = 2 ζ sqrt(κ) Λ # K_max` of
+    /// [`super::gains::damping`] for the last [`Self::update`] (`κ < 0` taken as 0).
+    pub fn damping(&self, kappa: f64, zeta: f64) -> Matrix6<f64> {
+        self.d_unit * (2.0 * zeta * kappa.max(0.0).sqrt())
     }
 
     fn clear(&mut self) {
         self.lambda = Matrix6::zeros();
-        self.lambda_sqrt = Matrix6::zeros();
-        self.lambda_isqrt = Matrix6::zeros();
+        self.d_unit = Matrix6::zeros();
     }
 
     /// Solves `M y = b` in place with the last factor.
     pub fn solve_m(&self, b: &mut [f64]) {
         cholesky_solve(&self.l, self.n, b);
     }
+}
+
+/// The inverses of the eigenvalues of the symmetric `a`, floored at `EIG_FLOOR` times
+/// the largest, and its eigenvectors; `None` if `a` has no positive eigenvalue.
+fn floored_inverse_eigen(a: &Matrix6<f64>) -> Option<(Vector6<f64>, Matrix6<f64>)> {
+    let eig = a.symmetric_eigen();
+    let a_max = eig.eigenvalues.max();
+    if a_max.is_nan() || a_max <= 0.0 {
+        return None; // J = 0: no task space, no inertia to damp.
+    }
+    let floor = a_max * EIG_FLOOR;
+    Some((Vector6::from_fn(|i, _| 1.0 / eig.eigenvalues[i].max(floor)), eig.eigenvectors))
 }
 
 #[cfg(test)]
@@ -175,40 +233,65 @@ mod tests {
         assert!((DVector::from_vec(y) - reference).norm() < 1e-10);
     }
 
-    #[test]
-    fn lambda_is_inverse_of_j_minv_jt() {
+    /// Λ and D_d against the direct formulas: `A^{-1}` by nalgebra's inverse, `D_d` by
+    /// [`damping`] with `Λ^{±1/2}` from nalgebra's eigen-decomposition of that inverse.
+    fn check_against_the_direct_formulas(k: Vector6<f64>, tol: f64) {
         let n = 7;
         let m = spd(n);
         let j =
             DMatrix::from_fn(6, n, |r, c| ((r * 5 + c * 11) % 7) as f64 * 0.1 - 0.3 + if r == c { 1.0 } else { 0.0 });
         let mut ti = TaskInertia::new(n);
-        ti.update(j.as_slice(), m.as_slice());
+        ti.update(j.as_slice(), m.as_slice(), &k);
         assert!(ti.m_ok);
         let a = &j * m.clone().try_inverse().unwrap() * j.transpose();
         let lam = DMatrix::from_column_slice(6, 6, ti.lambda.as_slice());
         assert!((&lam * &a - DMatrix::identity(6, 6)).norm() < 1e-8);
-        let ls = DMatrix::from_column_slice(6, 6, ti.lambda_sqrt.as_slice());
-        assert!((&ls * &ls - &lam).norm() < 1e-8 * lam.norm());
-        let li = DMatrix::from_column_slice(6, 6, ti.lambda_isqrt.as_slice());
-        assert!((&li * &li - &a).norm() < 1e-8 * a.norm());
+        let lam_ref = Matrix6::from_column_slice(a.clone().try_inverse().unwrap().as_slice());
+        let e = lam_ref.symmetric_eigen();
+        let v = e.eigenvectors;
+        let ls = v * Matrix6::from_diagonal(&e.eigenvalues.map(f64::sqrt)) * v.transpose();
+        let li = v * Matrix6::from_diagonal(&e.eigenvalues.map(|x| 1.0 / x.sqrt())) * v.transpose();
+        for (kappa, zeta) in [(1.0, 0.5), (0.81, 0.7), (0.0, 1.0)] {
+            let d_ref = damping(&(k * kappa), &ls, &li, zeta);
+            let d = ti.damping(kappa, zeta);
+            assert!((d - d_ref).norm() <= tol * d_ref.norm().max(1.0), "kappa {kappa}: {d} vs {d_ref}");
+        }
+    }
+
+    #[test]
+    fn lambda_and_damping_match_the_direct_formulas() {
+        check_against_the_direct_formulas(Vector6::new(2500.0, 2500.0, 2500.0, 100.0, 100.0, 100.0), 1e-9);
+    }
+
+    #[test]
+    fn a_stiffness_with_a_zero_uses_the_direct_formula() {
+        // The square root of the (numerically) zero eigenvalues of Λ^{-1/2} K Λ^{-1/2}
+        // amplifies rounding to ~1e-7 of the result in both computations.
+        check_against_the_direct_formulas(Vector6::new(2500.0, 2500.0, 2500.0, 0.0, 0.0, 0.0), 1e-6);
     }
 
     #[test]
     fn identity_jacobian_gives_the_mass() {
         let m = Matrix6::from_diagonal(&Vector6::new(2.0, 2.0, 2.0, 0.1, 0.1, 0.1));
+        let k = Vector6::new(2500.0, 2500.0, 2500.0, 100.0, 100.0, 100.0);
         let mut ti = TaskInertia::new(6);
-        ti.update(Matrix6::<f64>::identity().as_slice(), m.as_slice());
+        ti.update(Matrix6::<f64>::identity().as_slice(), m.as_slice(), &k);
         assert!((ti.lambda - m).norm() < 1e-12);
-        assert!((ti.lambda_sqrt - m.map(f64::sqrt)).norm() < 1e-12);
+        // Diagonal Λ and K: Λ # K = diag(sqrt(m_i k_i)).
+        let expected = Matrix6::from_diagonal(&m.diagonal().component_mul(&k).map(f64::sqrt));
+        assert!((ti.d_unit - expected).norm() < 1e-9);
     }
 
     #[test]
     fn bad_inputs_do_not_panic_or_give_nan() {
+        let k = Vector6::repeat(100.0);
         let mut ti = TaskInertia::new(7);
-        ti.update(&[0.0; 42], &[0.0; 49]);
+        ti.update(&[0.0; 42], &[0.0; 49], &k);
         assert!(!ti.m_ok);
         assert_eq!(ti.lambda, Matrix6::zeros());
-        ti.update(&[f64::NAN; 42], &[1.0; 49]);
+        assert_eq!(ti.damping(1.0, 1.0), Matrix6::zeros());
+        ti.update(&[f64::NAN; 42], &[1.0; 49], &k);
         assert!(ti.lambda.iter().all(|x| x.is_finite()));
+        assert!(ti.d_unit.iter().all(|x| x.is_finite()));
     }
 }

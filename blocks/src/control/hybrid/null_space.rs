@@ -73,7 +73,7 @@ mod tests {
         let j =
             DMatrix::from_fn(6, n, |r, c| ((r * 5 + c * 11) % 7) as f64 * 0.1 - 0.3 + if r == c { 1.0 } else { 0.0 });
         let mut ti = TaskInertia::new(n);
-        ti.update(j.as_slice(), m.as_slice());
+        ti.update(j.as_slice(), m.as_slice(), &nalgebra::Vector6::repeat(100.0));
         let q = [0.3, -0.2, 0.1, 0.5, 0.0, -0.4, 0.2];
         let qdot = [0.1, 0.0, -0.2, 0.0, 0.3, 0.0, 0.1];
         let mut tau = vec![0.0; n];
@@ -95,7 +95,7 @@ mod tests {
     fn square_jacobian_has_no_null_space() {
         let mut ti = TaskInertia::new(6);
         let m = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 2.0, 2.0, 0.1, 0.1, 0.1]));
-        ti.update(DMatrix::<f64>::identity(6, 6).as_slice(), m.as_slice());
+        ti.update(DMatrix::<f64>::identity(6, 6).as_slice(), m.as_slice(), &nalgebra::Vector6::repeat(100.0));
         let mut tau = vec![0.0; 6];
         NullSpace::new(6).add_torque(
             &ti,
