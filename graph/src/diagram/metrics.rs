@@ -173,7 +173,7 @@ fn metric(
         unit,
         window,
         occurrence,
-        origin: src.origin(path),
+        origin: src.key_origin(path),
     }))
 }
 
@@ -260,7 +260,7 @@ fn check(src: &Source, path: &str, item: &Value, into: &mut Metrics) -> Result<(
         return Err(bad(src, path, format!("the check of `{name}` has no bound"))
             .help("add `max: <number>` and/or `min: <number>`"));
     }
-    if into.add_check(name, b, src.origin(path)).is_none() {
+    if into.add_check(name, b, src.key_origin(path)).is_none() {
         let names: Vec<&str> = into.list().iter().map(|m| m.name.as_str()).collect();
         return Err(src
             .err_value(ErrorKind::BadMetric, &format!("{path}/metric"), format!("no metric `{name}` to check"))
@@ -279,7 +279,7 @@ impl Source<'_> {
     }
 
     /// `file:line:col` of the key at `path`.
-    fn origin(&self, path: &str) -> String {
+    fn key_origin(&self, path: &str) -> String {
         let p = self.marks.key(path);
         format!("{}:{}:{}", self.file, p.line, p.col)
     }
