@@ -57,10 +57,47 @@ enum Command {
         #[arg(long, value_name = "FILE.yaml")]
         plots: Option<PathBuf>,
     },
+    /// Run a sweep of scenarios in parallel, each recorded, and tabulate the paper's criteria
+    /// (exit status 1 if one fails); `sweep merge` joins shards' tables.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The sweep (YAML), e.g. diagrams/sweeps/envelope.yaml.
+        file: Option<PathBuf>,
+        /// Output folder for the recordings and the table (default out/sweeps/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only the K-th of N slices (every N-th scenario from the K-th), e.g. 2/4.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Only the scenarios whose name contains this text.
+        #[arg(long)]
+        filter: Option<String>,
+        /// Print the table as JSON lines.
+        #[arg(long)]
+        json: bool,
+    },
     /// List block kinds, or show one with its ports and parameters.
     Blocks {
         /// A kind name.
         kind: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the `.jsonl` tables of a sweep's shards into OUT.csv and OUT.jsonl.
+    Merge {
+        /// The shards' tables (`<name>.shard-K-of-N.jsonl`).
+        #[arg(required = true)]
+        tables: Vec<PathBuf>,
+        /// The merged table's path (without extension, or with `.jsonl`).
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -71,6 +108,15 @@ fn main() -> ExitCode {
         Command::Check { file, set } => commands::check::check(&file, &set),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),
+        Command::Sweep { merge: Some(SweepCommand::Merge { tables, out }), .. } => {
+            commands::sweep::merge(&tables, &out)
+        }
+        Command::Sweep { merge: None, file: None, .. } => {
+            Err("error: sweep needs a sweep file (pa-graph sweep SWEEP.yaml) or `merge`".to_string())
+        }
+        Command::Sweep { merge: None, file: Some(file), out, shard, jobs, filter, json } => {
+            commands::sweep::sweep(&file, &commands::sweep::Options { out, shard, jobs, filter, json })
+        }
         Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),
     };
     match result {

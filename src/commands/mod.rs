@@ -5,6 +5,7 @@ pub mod check;
 pub mod graph;
 pub mod plot;
 pub mod run;
+pub mod sweep;
 
 use pa_graph_engine::diagram::{self, Override};
 use pa_graph_engine::Diagram;

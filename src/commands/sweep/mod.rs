@@ -1,0 +1,129 @@
+//! `pa-graph sweep SWEEP.yaml`: many scenarios (a diagram, `--set` overrides, a duration),
+//! run in parallel on every core (rayon), each recorded to `<out>/<scenario>.mcap`, measured
+//! online by the paper's criteria ([`probe`]), tabulated to `<out>/<name>.csv` and `.jsonl`
+//! ([`table`]). `--shard K/N` runs every N-th scenario from the K-th (the table is then
+//! `<name>.shard-K-of-N`), and `pa-graph sweep merge` joins shards' tables into the whole one.
+
+pub mod probe;
+pub mod spec;
+pub mod table;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use pa_graph_engine::Simulation;
+use probe::{PaperProbe, Probe};
+use rayon::prelude::*;
+use spec::Scenario;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use table::Row;
+
+/// Options of a sweep run.
+pub struct Options {
+    /// Output folder (default `out/sweeps/<name>`).
+    pub out: Option<PathBuf>,
+    /// `K/N`.
+    pub shard: Option<String>,
+    /// Worker threads (default: every core).
+    pub jobs: Option<usize>,
+    /// Run only the scenarios whose name contains this.
+    pub filter: Option<String>,
+    /// Print the table as JSON lines instead of the report.
+    pub json: bool,
+}
+
+/// Runs the sweep `file`; fails (exit status 1) if a scenario fails.
+pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
+    let sw = spec::load(file)?;
+    let total = sw.scenarios.len();
+    let mut scenarios = sw.scenarios;
+    let mut base_name = sw.name.clone();
+    if let Some(s) = &o.shard {
+        let (k, n) = spec::parse_shard(s)?;
+        scenarios = spec::shard(scenarios, k, n);
+        base_name = format!("{}.shard-{k}-of-{n}", sw.name);
+    }
+    if let Some(f) = &o.filter {
+        scenarios.retain(|s| s.name.contains(f.as_str()));
+    }
+    let out = o.out.clone().unwrap_or_else(|| Path::new("out/sweeps").join(&sw.name));
+    std::fs::create_dir_all(&out).map_err(|e| format!("error: cannot create {}: {e}", out.display()))?;
+    // Load every diagram first: a bad scenario is reported before anything runs.
+    let mut loaded = Vec::with_capacity(scenarios.len());
+    for s in &scenarios {
+        let d = super::load(&s.diagram, &s.set).map_err(|e| format!("scenario {}: {e}", s.name))?;
+        loaded.push(d);
+    }
+    let threads = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("error: cannot start {threads} threads: {e}"))?;
+    let ticks: u64 = scenarios.iter().map(|s| (s.duration * 1000.0) as u64).sum();
+    let bar = ProgressBar::new(ticks.max(1));
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} sweep {msg} [{bar:40}] {percent:>3}% eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("{} scenarios on {threads} threads", scenarios.len()));
+    let start = Instant::now();
+    let jobs: Vec<(Scenario, pa_graph_engine::Diagram)> = scenarios.into_iter().zip(loaded).collect();
+    let rows: Vec<Result<Row, String>> =
+        pool.install(|| jobs.into_par_iter().map(|(s, d)| run_one(&s, d, total, &out, &bar)).collect());
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let rows = rows.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let base = out.join(&base_name);
+    table::write(&base, &rows)?;
+    if o.json {
+        print!("{}", table::jsonl(&rows));
+    } else {
+        print!("{}", table::report(&rows));
+    }
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    eprintln!(
+        "{} scenarios in {wall:.1} s wall on {threads} threads; table {}.csv / .jsonl",
+        rows.len(),
+        base.display()
+    );
+    if failed > 0 {
+        return Err(format!("{failed} of {} scenarios failed", rows.len()));
+    }
+    Ok(())
+}
+
+/// Runs one scenario into its recording, measuring it online.
+fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar: &ProgressBar) -> Result<Row, String> {
+    let mut sim = Simulation::new(d);
+    sim.set_duration(s.duration);
+    let path = out.join(format!("{}.mcap", s.name));
+    sim.record_to(&path).map_err(|e| format!("scenario {}: {e}", s.name))?;
+    let mut probe = PaperProbe::new(&sim, s.period, s.period2).map_err(|e| format!("scenario {}: {e}", s.name))?;
+    let mut error = None;
+    let mut since = 0u64;
+    while !sim.done() {
+        if let Err(e) = sim.step() {
+            error = Some(e.to_string());
+            break;
+        }
+        probe.observe(&sim);
+        since += 1;
+        if since == 1000 {
+            bar.inc(since);
+            since = 0;
+        }
+    }
+    bar.inc(since);
+    sim.finish().map_err(|e| format!("scenario {}: {e}", s.name))?;
+    Ok(Row::new(s, of, &probe.metrics(), error, sim.time()))
+}
+
+/// `pa-graph sweep merge`: joins shards' `.jsonl` tables into `<out>.csv` and `.jsonl`.
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), String> {
+    let rows = table::merge(parts.iter().map(|p| table::read(p)).collect::<Result<Vec<_>, _>>()?)?;
+    let base = out.with_extension("");
+    table::write(&base, &rows)?;
+    print!("{}", table::report(&rows));
+    eprintln!("{} scenarios merged into {}.csv / .jsonl", rows.len(), base.display());
+    Ok(())
+}
