@@ -74,7 +74,7 @@ enum Command {
         /// Worker threads (default: every core).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Only the scenarios whose name contains this text.
+        /// Only the scenarios matching one of these comma-separated names (`*`: any text).
         #[arg(long)]
         filter: Option<String>,
         /// Print the table as JSON lines.

@@ -25,7 +25,8 @@ pub struct Options {
     pub shard: Option<String>,
     /// Worker threads (default: every core).
     pub jobs: Option<usize>,
-    /// Run only the scenarios whose name contains this.
+    /// Run only the scenarios whose name matches one of these comma-separated patterns
+    /// (`*` matches any text: `turn_*`, `*_seed2`).
     pub filter: Option<String>,
     /// Print the table as JSON lines instead of the report.
     pub json: bool,
@@ -43,7 +44,11 @@ pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
         base_name = format!("{}.shard-{k}-of-{n}", sw.name);
     }
     if let Some(f) = &o.filter {
-        scenarios.retain(|s| s.name.contains(f.as_str()));
+        let terms: Vec<&str> = f.split(',').map(str::trim).filter(|t| !t.is_empty()).collect();
+        scenarios.retain(|s| terms.iter().any(|t| matches(t, &s.name)));
+        if scenarios.is_empty() {
+            return Err(format!("error: no scenario of {} matches --filter {f}", file.display()));
+        }
     }
     let out = o.out.clone().unwrap_or_else(|| Path::new("out/sweeps").join(&sw.name));
     std::fs::create_dir_all(&out).map_err(|e| format!("error: cannot create {}: {e}", out.display()))?;
@@ -92,6 +97,26 @@ pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
     Ok(())
 }
 
+/// Whether `name` matches `pattern`, where `*` stands for any text.
+fn matches(pattern: &str, name: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == name;
+    }
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !name.starts_with(first) || !name[first.len()..].ends_with(last) {
+        return false;
+    }
+    let mut rest = &name[first.len()..name.len() - last.len()];
+    for p in &parts[1..parts.len() - 1] {
+        match rest.find(p) {
+            Some(i) => rest = &rest[i + p.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
 /// Runs one scenario into its recording, measuring it online.
 fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar: &ProgressBar) -> Result<Row, String> {
     let mut sim = Simulation::new(d);
@@ -121,9 +146,24 @@ fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar
 /// `pa-graph sweep merge`: joins shards' `.jsonl` tables into `<out>.csv` and `.jsonl`.
 pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), String> {
     let rows = table::merge(parts.iter().map(|p| table::read(p)).collect::<Result<Vec<_>, _>>()?)?;
-    let base = out.with_extension("");
+    let base = match out.extension().and_then(|e| e.to_str()) {
+        Some("jsonl" | "csv") => out.with_extension(""),
+        _ => out.to_path_buf(),
+    };
     table::write(&base, &rows)?;
     print!("{}", table::report(&rows));
     eprintln!("{} scenarios merged into {}.csv / .jsonl", rows.len(), base.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn filter_patterns() {
+        use super::matches;
+        assert!(matches("turn_x2", "turn_x2") && !matches("turn_x", "turn_x2"));
+        assert!(matches("turn_*", "turn_x2") && matches("*_seed2", "noise_ft0.5_seed2"));
+        assert!(matches("noise_*_seed*", "noise_ft0.5_seed2") && !matches("noise_*_seed3", "noise_ft0.5_seed2"));
+        assert!(!matches("a*a", "a"));
+    }
 }

@@ -4,7 +4,9 @@
 //! simulation after each tick and returns named metric values at the end. [`PaperProbe`] is
 //! the paper's claims as `tests/wipe.rs` and `tests/rotating_surface.rs` measure them, from
 //! the script's events (the person's `phase`, contact, kappa), sampled at the recording's
-//! rate (every 10th tick), with buffers sized at start-up.
+//! rate (every 10th tick), with buffers sized at start-up. The normal force is the true
+//! contact force `robot.F_contact` (the sensor's `ft.F_c` without its noise: with a noisy
+//! sensor the criteria judge what the tool does, not what the sensor reads).
 
 use nalgebra::Vector3;
 use pa_graph_engine::Simulation;
@@ -203,7 +205,7 @@ impl PaperProbe {
             omega: f("frequency.Omega")?,
             target: f("operator.target")?,
             p: f("robot.p")?,
-            f_c: f("ft.F_c")?,
+            f_c: f("robot.F_contact")?,
             n: f("surface.normal")?,
             point: f("surface.point")?,
             f_d: f("rotation.F_d")?,
@@ -283,6 +285,12 @@ impl PaperProbe {
         if self.t_demo.is_none() && phase == 1.0 {
             self.t_demo = Some(t);
         }
+        // The demonstrated target up to and including the let-go's sample.
+        if self.t_demo.is_some() && self.t_alone.is_none() {
+            self.ring[self.ring_next] = target;
+            self.ring_next = (self.ring_next + 1) % self.ring.len();
+            self.ring_full |= self.ring_next == 0;
+        }
         if self.t_demo.is_some() && self.t_alone.is_none() && phase == 2.0 {
             self.t_alone = Some(t);
             self.freeze_demo_path();
@@ -305,13 +313,8 @@ impl PaperProbe {
             if t >= t_demo + 5.0 * self.period && self.seg_end.is_none() {
                 max_opt(&mut self.omega_err, 100.0 * (omega - w).abs() / w);
             }
-            if self.t_alone.is_none() {
-                self.ring[self.ring_next] = target;
-                self.ring_next = (self.ring_next + 1) % self.ring.len();
-                self.ring_full |= self.ring_next == 0;
-                if t >= t_demo + 2.0 * self.period {
-                    self.press_demo.add(press);
-                }
+            if self.t_alone.is_none() && t >= t_demo + 2.0 * self.period {
+                self.press_demo.add(press);
             }
         }
         if let (Some(t_alone), None) = (self.t_alone, self.seg_end) {

@@ -137,7 +137,9 @@ pub fn write(base: &Path, rows: &[Row]) -> Result<(), String> {
         std::fs::create_dir_all(dir).map_err(|e| format!("error: cannot create {}: {e}", dir.display()))?;
     }
     for (ext, text) in [("csv", csv(rows)), ("jsonl", jsonl(rows))] {
-        let p = base.with_extension(ext);
+        let mut p = base.as_os_str().to_owned();
+        p.push(format!(".{ext}"));
+        let p = std::path::PathBuf::from(p);
         std::fs::write(&p, text).map_err(|e| format!("error: cannot write {}: {e}", p.display()))?;
     }
     Ok(())

@@ -1,0 +1,265 @@
+# The method over the envelope of issue #9: surfaces, patterns, sizes, periods, forces, pause
+# rotations, gradual rotations, sensor noise and tremor with several seeds, and people who
+# hold still, let go early or grab hard. Every scenario is diagrams/wipe.yaml (or
+# rotating_surface.yaml) with `--set` overrides only, judged by the paper's claims with the
+# thresholds of tests/wipe.rs and tests/rotating_surface.rs (src/commands/sweep/probe.rs
+# lists the metrics). Run: pa-graph sweep diagrams/sweeps/envelope.yaml
+name: envelope
+diagram: ../wipe.yaml
+duration: 60.0
+
+vars:
+  # the end of a demonstration: kappa >= 0.99 held 1 s, at most 45 s (as tests/variants.rs)
+  until: "until_kappa: 0.99, hold_time: 1.0, max_duration: 45.0"
+  alone: "{do: let_go, duration: 200.0}"
+  circle: "pattern: circle, size: 0.08, period: 3.0"
+  # the pause of Experiment 1, at fixed times: let go until 55 s, pause 10 s (the surface turns
+  # at 59 s), resume, wipe on to the end (90 s)
+  pause: "{do: let_go, until: 55.0}, {do: pause, duration: 10.0}, {do: resume}, {alone}"
+
+criteria:
+  # Experiment 1's first part (tests/wipe.rs, tests/variants.rs)
+  first_demo:
+    - {metric: periods_to_kappa99, max: 8}
+    - {metric: omega_err_pct, max: 3}
+    - {metric: alone_s, min: 5}
+    - {metric: path_mm, max: 5}
+    - {metric: force_rms, max: 1}
+    - {metric: force_mean_diff, max: 1}
+    - {metric: fh_err, max: 1}
+  # the arm never at a torque, velocity or position limit (issue #9, class 7)
+  posture:
+    - {metric: limit_hits, max: 0}
+  # Experiment 1 after the pause and the rotation (tests/wipe.rs)
+  pause:
+    - {metric: normal_err_1s, max: 2}
+    - {metric: plane_mm, max: 2}
+    - {metric: kappa_min_pause, min: 0.99}
+  # Experiment 1's grab and second pattern (tests/wipe.rs; issue #9: within 4 periods, not 6)
+  grab:
+    - {metric: grab_drop_s, max: 1}
+    - {metric: periods2_to_kappa99, max: 4}
+    - {metric: omega2_err_pct, max: 3}
+  # Experiment 2 (tests/rotating_surface.rs), from the takeover on
+  turning:
+    - {metric: periods_to_kappa99, max: 8}
+    - {metric: normal_err_auto, max: 3}
+    - {metric: contact_losses, max: 0}
+    - {metric: press_min, min: 1}
+    - {metric: force_rms_auto, max: 2}
+    - {metric: depth_mm, max: 2}
+    - {metric: kappa_min_auto, min: 0.99}
+
+groups:
+  # --- the paper's two experiments, as shipped ---
+  - class: experiments
+    name: "wipe"
+    duration: 125.0
+    period: 3.0
+    period2: 4.0
+    criteria: [first_demo, grab, pause, posture]
+  - class: experiments
+    name: "rotating_surface"
+    diagram: ../rotating_surface.yaml
+    duration: 75.0
+    period: 3.0
+    criteria: [turning, posture]
+
+  # --- demonstration surface: tilted 10-30 deg about x, y and the diagonal ---
+  - class: tilt
+    name: "tilt_{axis}_{deg}"
+    period: 3.0
+    criteria: [first_demo, posture]
+    cases:
+      - {axis: x, deg: 10, n: "[0, 0.17365, -0.98481]"}
+      - {axis: x, deg: 20, n: "[0, 0.34202, -0.93969]"}
+      - {axis: x, deg: 30, n: "[0, 0.5, -0.86603]"}
+      - {axis: y, deg: 10, n: "[-0.17365, 0, -0.98481]"}
+      - {axis: y, deg: 20, n: "[-0.34202, 0, -0.93969]"}
+      - {axis: y, deg: 30, n: "[-0.5, 0, -0.86603]"}
+      - {axis: xy, deg: 15, n: "[-0.18301, 0.18301, -0.96593]"}
+      - {axis: xy, deg: 30, n: "[-0.35355, 0.35355, -0.86603]"}
+      - {axis: ny, deg: 25, n: "[0.42262, 0, -0.90631]"}
+    set:
+      - "surface.normal={n}"
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {alone}]"
+
+  # --- vertical surfaces (windows, doors) facing x or y, and other points and heights ---
+  - class: placement
+    name: "{where}_{P}"
+    period: "{T}"
+    duration: 65.0
+    criteria: [first_demo, posture]
+    cases:
+      - {where: window_x, P: circle, S: "0.08", T: 4.0, n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]"}
+      - {where: window_x, P: figure8, S: "[0.10, 0.08]", T: 4.0, n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]"}
+      - {where: door_y, P: circle, S: "0.08", T: 4.0, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]"}
+      - {where: door_y, P: ellipse, S: "[0.10, 0.06]", T: 3.0, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]"}
+      - {where: table_low, P: circle, S: "0.08", T: 3.0, n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]"}
+      - {where: table_high, P: circle, S: "0.08", T: 3.0, n: "[0, 0, -1]", pt: "[0.45, -0.15, 0.50]"}
+      - {where: table_far, P: ellipse, S: "[0.10, 0.05]", T: 3.0, n: "[0, 0, -1]", pt: "[0.68, 0.10, 0.25]"}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, {until}}, {alone}]"
+
+  # --- patterns and sizes 3-12 cm ---
+  - class: pattern
+    name: "{P}_{tag}"
+    period: 3.0
+    criteria: [first_demo, posture]
+    cases:
+      - {P: circle, tag: 3cm, S: "0.03"}
+      - {P: circle, tag: 5cm, S: "0.05"}
+      - {P: circle, tag: 12cm, S: "0.12"}
+      - {P: ellipse, tag: 3cm, S: "[0.05, 0.03]"}
+      - {P: ellipse, tag: 12cm, S: "[0.12, 0.06]"}
+      - {P: figure8, tag: 3cm, S: "[0.04, 0.03]"}
+      - {P: figure8, tag: 8cm, S: "[0.10, 0.08]"}
+      - {P: figure8, tag: 12cm, S: "[0.12, 0.10]"}
+    set:
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: 3.0, force: 10.0, {until}}, {alone}]"
+
+  # --- periods 2-6 s ---
+  - class: period
+    name: "{P}_T{T}"
+    period: "{T}"
+    duration: 70.0
+    criteria: [first_demo, posture]
+    cases:
+      - {P: circle, S: "0.08", T: 2.0}
+      - {P: circle, S: "0.08", T: 2.5}
+      - {P: circle, S: "0.08", T: 4.0}
+      - {P: circle, S: "0.08", T: 5.0}
+      - {P: circle, S: "0.08", T: 6.0}
+      - {P: figure8, S: "[0.10, 0.08]", T: 2.5}
+      - {P: figure8, S: "[0.10, 0.08]", T: 5.0}
+      - {P: ellipse, S: "[0.10, 0.05]", T: 6.0}
+    set:
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, {until}}, {alone}]"
+
+  # --- demonstrated forces 2-20 N ---
+  - class: force
+    name: "{P}_{F}N"
+    period: 3.0
+    criteria: [first_demo, posture]
+    cases:
+      - {P: circle, S: "0.08", F: 2.0}
+      - {P: circle, S: "0.08", F: 5.0}
+      - {P: circle, S: "0.08", F: 15.0}
+      - {P: circle, S: "0.08", F: 20.0}
+      - {P: figure8, S: "[0.10, 0.08]", F: 2.0}
+    set:
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: 3.0, force: {F}, {until}}, {alone}]"
+
+  # --- pause, rotation by up to 40 deg about an axis through p_t, resume ---
+  - class: pause_rotation
+    name: "pause_{P}_{F}N_{tag}"
+    period: "{T}"
+    duration: 90.0
+    criteria: [first_demo, pause, posture]
+    cases:
+      - {P: circle, S: "0.08", T: 3.0, F: 10.0, tag: x40, axis: "[1, 0, 0]", deg: 40}
+      - {P: circle, S: "0.08", T: 3.0, F: 10.0, tag: y40, axis: "[0, 1, 0]", deg: 40}
+      - {P: circle, S: "0.08", T: 3.0, F: 10.0, tag: ym25, axis: "[0, 1, 0]", deg: -25}
+      - {P: circle, S: "0.08", T: 3.0, F: 10.0, tag: xy30, axis: "[1, 1, 0]", deg: 30}
+      - {P: circle, S: "0.08", T: 3.0, F: 10.0, tag: xz40, axis: "[1, 0, 1]", deg: 40}
+      - {P: figure8, S: "[0.10, 0.08]", T: 4.0, F: 10.0, tag: x40, axis: "[1, 0, 0]", deg: 40}
+      - {P: figure8, S: "[0.10, 0.08]", T: 4.0, F: 2.0, tag: x40, axis: "[1, 0, 0]", deg: 40}
+      - {P: figure8, S: "[0.10, 0.08]", T: 5.0, F: 10.0, tag: xm30, axis: "[1, 0, 0]", deg: -30}
+    set:
+      - "surface.schedule=[{at: 59.0, axis: {axis}, angle_deg: {deg}}]"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {pause}]"
+
+  # --- gradual rotations up to 2 deg/s while the robot wipes alone (Experiment 2) ---
+  - class: turning
+    name: "turn_{tag}"
+    diagram: ../rotating_surface.yaml
+    period: 3.0
+    duration: "{end}"
+    criteria: [turning, posture]
+    cases:
+      - {tag: x1.5, axis: "[1, 0, 0]", deg: 30, to: 55.0, end: 65.0}
+      - {tag: x2, axis: "[1, 0, 0]", deg: 30, to: 50.0, end: 60.0}
+      - {tag: y2, axis: "[0, 1, 0]", deg: 30, to: 50.0, end: 60.0}
+      - {tag: ym2, axis: "[0, 1, 0]", deg: -30, to: 50.0, end: 60.0}
+      - {tag: xy2, axis: "[1, 1, 0]", deg: 30, to: 50.0, end: 60.0}
+      - {tag: y1, axis: "[0, 1, 0]", deg: 30, to: 65.0, end: 75.0}
+    set:
+      - "surface.schedule=[{from: 35.0, to: {to}, axis: {axis}, angle_deg: {deg}}]"
+
+  # --- F/T noise up to 0.5 N and tremor up to 1 N, several seeds (the result must not depend on it) ---
+  - class: noise
+    name: "noise_{tag}_seed{seed}"
+    period: 3.0
+    criteria: [first_demo, posture]
+    cases:
+      - {tag: ft0.2, ft: 0.2, tr: 0.0, seed: 1}
+      - {tag: ft0.5, ft: 0.5, tr: 0.0, seed: 1}
+      - {tag: ft0.5, ft: 0.5, tr: 0.0, seed: 2}
+      - {tag: ft0.5, ft: 0.5, tr: 0.0, seed: 3}
+      - {tag: tremor1, ft: 0.0, tr: 1.0, seed: 1}
+      - {tag: tremor1, ft: 0.0, tr: 1.0, seed: 2}
+      - {tag: both, ft: 0.5, tr: 1.0, seed: 4}
+    set:
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {alone}]"
+
+  # --- noise through the pause and the 40 deg rotation (issue #9, class 2) ---
+  - class: noise_pause
+    name: "noise_pause_{tag}_seed{seed}"
+    period: 3.0
+    duration: 90.0
+    criteria: [first_demo, pause, posture]
+    cases:
+      - {tag: ft0.3, ft: 0.3, tr: 0.0, seed: 1}
+      - {tag: ft0.5, ft: 0.5, tr: 0.0, seed: 2}
+      - {tag: tremor1, ft: 0.0, tr: 1.0, seed: 3}
+    set:
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "surface.schedule=[{at: 59.0, axis: [1, 0, 0], angle_deg: 40}]"
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {pause}]"
+
+  # --- people: holding still first, letting go early (kappa 0.5-0.9) ---
+  - class: person
+    name: "hold_still_{s}s"
+    period: 3.0
+    duration: 70.0
+    criteria: [first_demo, posture]
+    cases:
+      - {s: 3.0}
+      - {s: 6.0}
+    set:
+      - "operator.script=[{do: approach}, {do: grab, force: 1.0, duration: {s}}, {do: demonstrate, {circle}, force: 10.0, {until}}, {alone}]"
+  - class: person
+    name: "let_go_at_kappa{k}"
+    period: 3.0
+    criteria: [first_demo, posture]
+    cases:
+      - {k: 0.5}
+      - {k: 0.7}
+      - {k: 0.9}
+    set:
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, until_kappa: {k}, hold_time: 0.5, max_duration: 45.0}, {alone}]"
+
+  # --- a grab (40 N as the paper, or hard: 60 N) and a new pattern taken over within 4 of its periods ---
+  - class: grab
+    name: "grab{G}_{P}_T{T2}"
+    period: 3.0
+    period2: "{T2}"
+    duration: 85.0
+    criteria: [first_demo, grab, posture]
+    cases:
+      - {G: 40, P: figure8, S: "[0.10, 0.08]", T2: 4.0}
+      - {G: 60, P: figure8, S: "[0.10, 0.08]", T2: 4.0}
+      - {G: 60, P: figure8, S: "[0.10, 0.08]", T2: 3.0}
+      - {G: 40, P: figure8, S: "[0.08, 0.06]", T2: 5.0}
+      - {G: 60, P: ellipse, S: "[0.10, 0.05]", T2: 3.5}
+    set:
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P}, size: {S}, period: {T2}, force: 10.0, {until}}, {alone}]"

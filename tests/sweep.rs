@@ -1,0 +1,182 @@
+//! `pa-graph sweep`: the envelope's CI subset passes; the table is reproducible, merged shards
+//! equal the unsharded table, a scenario built to fail fails, and the online criteria equal
+//! the same figures computed from the scenario's recording (tests/common/metrics.rs).
+
+mod common;
+
+use common::metrics::{mean, path_rms, rms, Run};
+use pa_graph_engine::record;
+use std::f64::consts::TAU;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn sweep(args: &[&str]) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_pa-graph")).arg("sweep").args(args).output().unwrap();
+    eprintln!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+/// A small sweep: an ellipse to learn and a demonstration far too short (5 s) to be learned.
+fn small_sweep(dir: &Path) -> std::path::PathBuf {
+    let wipe = common::repo("diagrams/wipe.yaml");
+    let text = format!(
+        r#"name: small
+diagram: {}
+duration: 36.0
+criteria:
+  first_demo:
+    - {{metric: periods_to_kappa99, max: 8}}
+    - {{metric: omega_err_pct, max: 3}}
+    - {{metric: path_mm, max: 5}}
+    - {{metric: force_rms, max: 1}}
+groups:
+  - class: learned
+    name: "ellipse_seed{{s}}"
+    period: 3.5
+    criteria: [first_demo]
+    grid: {{s: [1, 2]}}
+    set:
+      - "ft.noise_std=0.1"
+      - "ft.seed={{s}}"
+      - "operator.script=[{{do: approach}}, {{do: demonstrate, pattern: ellipse, size: [0.10, 0.05], period: 3.5, force: 10.0, until_kappa: 0.99, hold_time: 1.0, max_duration: 45.0}}, {{do: let_go, duration: 100.0}}]"
+  - class: built_to_fail
+    name: "too_short_demo"
+    period: 3.0
+    duration: 16.0
+    criteria: [first_demo]
+    set: ["operator.script=[{{do: approach}}, {{do: demonstrate, pattern: circle, size: 0.08, period: 3.0, force: 10.0, max_duration: 5.0}}, {{do: let_go, duration: 100.0}}]"]
+"#,
+        wipe.display()
+    );
+    let p = dir.join("small.yaml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn rows(path: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(path).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
+}
+
+fn metric(row: &serde_json::Value, name: &str) -> Option<f64> {
+    row["metrics"].as_array().unwrap().iter().find(|m| m[0] == name).and_then(|m| m[1].as_f64())
+}
+
+#[test]
+fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_sweep(dir.path());
+    let (a, b, s) = (dir.path().join("a"), dir.path().join("b"), dir.path().join("s"));
+    let f = file.to_str().unwrap();
+    let run_a = sweep(&[f, "--out", a.to_str().unwrap(), "--jobs", "2"]);
+    // The built-to-fail scenario fails the sweep (exit status 1) and only it.
+    assert!(!run_a.status.success(), "a sweep with a failing scenario must exit with failure");
+    let table = rows(&a.join("small.jsonl"));
+    assert_eq!(table.len(), 3);
+    let verdicts: Vec<(&str, bool)> =
+        table.iter().map(|r| (r["scenario"].as_str().unwrap(), r["pass"].as_bool().unwrap())).collect();
+    assert_eq!(verdicts, [("ellipse_seed1", true), ("ellipse_seed2", true), ("too_short_demo", false)]);
+    let short = &table[2];
+    assert_eq!(metric(short, "periods_to_kappa99"), None, "a 5 s demonstration cannot reach kappa 0.99");
+    let failed: Vec<&str> = short["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| !c["pass"].as_bool().unwrap())
+        .map(|c| c["metric"].as_str().unwrap())
+        .collect();
+    assert!(failed.contains(&"periods_to_kappa99"), "{failed:?}");
+
+    // Same numbers on a rerun, with one thread instead of two.
+    sweep(&[f, "--out", b.to_str().unwrap(), "--jobs", "1"]);
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert_eq!(read(&a.join("small.jsonl")), read(&b.join("small.jsonl")));
+    assert_eq!(read(&a.join("small.csv")), read(&b.join("small.csv")));
+
+    // Two shards merged give the unsharded table, byte for byte.
+    for k in ["1/2", "2/2"] {
+        sweep(&[f, "--out", s.to_str().unwrap(), "--shard", k, "--jobs", "1"]);
+    }
+    let merged = dir.path().join("merged");
+    let m = sweep(&[
+        "merge",
+        s.join("small.shard-2-of-2.jsonl").to_str().unwrap(),
+        s.join("small.shard-1-of-2.jsonl").to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(m.status.success());
+    assert_eq!(read(&merged.with_extension("jsonl")), read(&a.join("small.jsonl")));
+    assert_eq!(read(&merged.with_extension("csv")), read(&a.join("small.csv")));
+    // A shard missing is an error, not a short table.
+    let part =
+        sweep(&["merge", s.join("small.shard-1-of-2.jsonl").to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert!(!part.status.success());
+
+    // The online criteria against the same figures from the recording (tests/variants.rs's way).
+    let r = Run { rec: record::read(&a.join("ellipse_seed1.mcap")).unwrap() };
+    let period = 3.5;
+    let end = *r.s("/kappa/kappa").times.last().unwrap();
+    let t_demo = r.first("/operator/phase", 0.0, |p| p == 1.0).unwrap();
+    let t_alone = r.first("/operator/phase", t_demo, |p| p == 2.0).unwrap();
+    let t_99 = r.first("/kappa/kappa", t_demo, |k| k >= 0.99).unwrap();
+    let w = TAU / period;
+    let omega_err = r
+        .times("/frequency/Omega", t_demo + 5.0 * period, end)
+        .iter()
+        .map(|&t| 100.0 * (r.f("/frequency/Omega", t) - w).abs() / w)
+        .fold(0.0, f64::max);
+    let demonstrated = r.points("/operator/target", t_alone - 2.0 * period, t_alone);
+    let path = path_rms(&r.points("/robot/p", t_alone + 1.0, end), &demonstrated) * 1e3;
+    // The probe judges the true contact force; with 0.1 N sensor noise the recorded F_c is
+    // the force plus noise, so the recomputed figure is compared within the noise's share.
+    let ts = r.times("/ft/F_c", t_alone + 1.0, end);
+    let force = rms(&ts
+        .iter()
+        .map(|&t| {
+            let n = r.v3("/surface/normal", t);
+            -r.v3("/ft/F_c", t).dot(&n) - r.v3("/rotation/F_d", t).dot(&n)
+        })
+        .collect::<Vec<_>>());
+    let row = &table[0];
+    let close = |name: &str, expected: f64, tol: f64| {
+        let got = metric(row, name).unwrap();
+        eprintln!("{name}: online {got:.6}, from the recording {expected:.6}");
+        assert!((got - expected).abs() <= tol, "{name}: online {got} vs recording {expected}");
+    };
+    close("periods_to_kappa99", (t_99 - t_demo) / period, 1e-9);
+    close("omega_err_pct", omega_err, 1e-9);
+    close("path_mm", path, 1e-9);
+    close("force_rms", force, 0.05);
+    let _ = mean;
+}
+
+/// The CI subset of diagrams/sweeps/envelope.yaml: scenarios spread over the classes that
+/// pass today (the README's table has the whole envelope's counts).
+#[test]
+fn envelope_ci_subset_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = common::repo("diagrams/sweeps/envelope.yaml");
+    let subset = std::env::var("SWEEP_SUBSET").unwrap_or_else(|_| CI_SUBSET.join(","));
+    let out = sweep(&[file.to_str().unwrap(), "--out", dir.path().to_str().unwrap(), "--filter", &subset]);
+    let table = rows(&dir.path().join("envelope.jsonl"));
+    assert!(table.len() >= 12, "the CI subset has {} scenarios", table.len());
+    let failed: Vec<&str> =
+        table.iter().filter(|r| !r["pass"].as_bool().unwrap()).map(|r| r["scenario"].as_str().unwrap()).collect();
+    assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
+}
+
+/// Names of the CI subset.
+const CI_SUBSET: [&str; 12] = [
+    "rotating_surface",
+    "circle_5cm",
+    "ellipse_3cm",
+    "figure8_3cm",
+    "circle_T4.0",
+    "circle_2.0N",
+    "figure8_2.0N",
+    "pause_circle_10.0N_y40",
+    "pause_circle_10.0N_xz40",
+    "turn_y1",
+    "noise_ft0.2_seed1",
+    "let_go_at_kappa0.7",
+];
