@@ -147,6 +147,8 @@ pub struct Hand {
     pub k_rot: f64,
     /// Damping of the tool's tilt (N m s/rad).
     pub d_rot: f64,
+    /// Largest torque of the hand's tilt spring (N m).
+    pub max_rot_torque: f64,
 }
 
 /// What the person senses in one tick.
@@ -391,7 +393,7 @@ impl Operator {
         let f_n =
             if st.engaged { (h.kp * (it.f_target - f_felt) + st.integ).clamp(0.0, h.max_press) } else { f_n_spring };
         let f_h = frame.tangential(&spring) + n * f_n + it.push + self.tremor;
-        let t_h = hand_torque::hand_torque(h.k_rot, h.d_rot, &s.quat, &s.w, &n);
+        let t_h = hand_torque::hand_torque(h.k_rot, h.d_rot, h.max_rot_torque, &s.quat, &s.w, &n);
         Eval {
             action: Action { f_h, t_h, target: it.x, phase, pause },
             hands_on: true,
@@ -494,6 +496,9 @@ params! {
         hand_rot_stiffness: f64 = 30.0, "N m/rad";
         /// Damping of the tool's tilt by the hand.
         hand_rot_damping: f64 = 1.0, "N m s/rad";
+        /// Largest torque of the hand's tilt spring: a wrist turns a tilted tool at a bounded
+        /// rate (30 N m/rad on a 30-degree tilt at t = 0 saturated the arm for 0.1 s).
+        hand_rot_max_torque: f64 = 1.5, "N m";
         /// Felt normal force at which the person starts regulating it.
         contact_force: f64 = 1.0, "N";
         /// Standard deviation of the tremor on each axis (0: no tremor).
@@ -527,6 +532,7 @@ impl BlockKind for OperatorBlock {
             contact_force: check::positive("contact_force", p.contact_force)?,
             k_rot: check::non_negative("hand_rot_stiffness", p.hand_rot_stiffness)?,
             d_rot: check::non_negative("hand_rot_damping", p.hand_rot_damping)?,
+            max_rot_torque: check::positive("hand_rot_max_torque", p.hand_rot_max_torque)?,
         };
         check::non_negative("tremor_std", p.tremor_std)?;
         check::positive("tremor_hz", p.tremor_hz)?;
