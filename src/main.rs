@@ -80,6 +80,9 @@ enum Command {
         /// Print the table as JSON lines.
         #[arg(long)]
         json: bool,
+        /// An override added to every scenario (after its own): block.param=value.
+        #[arg(long = "set", value_name = "BLOCK.PARAM=VALUE")]
+        set: Vec<String>,
     },
     /// List block kinds, or show one with its ports and parameters.
     Blocks {
@@ -114,8 +117,8 @@ fn main() -> ExitCode {
         Command::Sweep { merge: None, file: None, .. } => {
             Err("error: sweep needs a sweep file (pa-graph sweep SWEEP.yaml) or `merge`".to_string())
         }
-        Command::Sweep { merge: None, file: Some(file), out, shard, jobs, filter, json } => {
-            commands::sweep::sweep(&file, &commands::sweep::Options { out, shard, jobs, filter, json })
+        Command::Sweep { merge: None, file: Some(file), out, shard, jobs, filter, json, set } => {
+            commands::sweep::sweep(&file, &commands::sweep::Options { out, shard, jobs, filter, json, set })
         }
         Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),
     };

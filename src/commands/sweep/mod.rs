@@ -30,6 +30,8 @@ pub struct Options {
     pub filter: Option<String>,
     /// Print the table as JSON lines instead of the report.
     pub json: bool,
+    /// Overrides added to every scenario's (after them), to try a change over the envelope.
+    pub set: Vec<String>,
 }
 
 /// Runs the sweep `file`; fails (exit status 1) if a scenario fails.
@@ -54,6 +56,9 @@ pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
     std::fs::create_dir_all(&out).map_err(|e| format!("error: cannot create {}: {e}", out.display()))?;
     // Load every diagram first: a bad scenario is reported before anything runs.
     let mut loaded = Vec::with_capacity(scenarios.len());
+    for s in &mut scenarios {
+        s.set.extend(o.set.iter().cloned());
+    }
     for s in &scenarios {
         let d = super::load(&s.diagram, &s.set).map_err(|e| format!("scenario {}: {e}", s.name))?;
         loaded.push(d);
