@@ -34,7 +34,7 @@
 //!   `beta_i1 = 0` the phase is defined: it locks with `alpha_i1 > 0` equal to the
 //!   first-harmonic amplitude (the phase absorbs the sine part). The sine amplitudes
 //!   of the higher harmonics (`c >= 2`, `M > 1`) follow eq. (8).
-//! - `omega_i >= omega_min` (the paper's constraint at `omega_min = 0`, the default) is enforced by clamping after every
+//! - `omega_i >= 0` (the paper's constraint) is enforced by clamping after every
 //!   integration step.
 //! - Initial state: `phi_i = 0`, `omega_i = omega0` (parameter, default
 //!   `2 pi 0.3` rad/s), every amplitude 0 except the DC term `alpha_i0`, which is
@@ -93,8 +93,6 @@ pub struct AfoConfig {
     pub omega0: f64,
     /// Longest integration sub-step, s.
     pub max_step: f64,
-    /// Smallest frequency, rad/s (the paper's `omega_i >= 0` at 0).
-    pub omega_min: f64,
 }
 
 /// Three adaptive frequency oscillators, eqs. (5)-(8). See the module docs.
@@ -201,7 +199,7 @@ impl AfoBank {
         for (j, xi) in x.iter_mut().enumerate() {
             *xi += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         }
-        x[OMEGA] = x[OMEGA].max(cfg.omega_min);
+        x[OMEGA] = x[OMEGA].max(0.0);
         x[PHI] = x[PHI].rem_euclid(TAU);
     }
 
@@ -249,9 +247,6 @@ params! {
         omega0: f64 = TAU * 0.3, "rad/s";
         /// Longest integration sub-step (RK4 sub-steps per tick = ceil(dt / max_step)).
         max_step: f64 = 0.001, "s";
-        /// Smallest frequency `omega_i` (the paper: 0). A floor below the slowest task keeps an
-        /// oscillator kicked to 0 by the first contact's transient from a long recovery.
-        omega_min: f64 = 0.0, "rad/s";
     }
 }
 
@@ -276,9 +271,7 @@ impl BlockKind for AfoBankBlock {
         check::at_least("m", p.m, 1)?;
         check::non_negative("omega0", p.omega0)?;
         check::positive("max_step", p.max_step)?;
-        check::non_negative("omega_min", p.omega_min)?;
-        let cfg =
-            AfoConfig { a: p.a, eta: p.eta, m: p.m, omega0: p.omega0, max_step: p.max_step, omega_min: p.omega_min };
+        let cfg = AfoConfig { a: p.a, eta: p.eta, m: p.m, omega0: p.omega0, max_step: p.max_step };
         Ok(Self { core: AfoBank::new(cfg) })
     }
 }
@@ -331,7 +324,7 @@ mod tests {
 
     fn default_core() -> AfoBank {
         let d = AfoBankParams::default();
-        AfoBank::new(AfoConfig { a: d.a, eta: d.eta, m: d.m, omega0: d.omega0, max_step: d.max_step, omega_min: 0.0 })
+        AfoBank::new(AfoConfig { a: d.a, eta: d.eta, m: d.m, omega0: d.omega0, max_step: d.max_step })
     }
 
     #[test]
