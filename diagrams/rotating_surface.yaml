@@ -41,7 +41,8 @@ blocks:
     inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
   normal:
     kind: normal_estimator
-    params: {debounce: 0.8}           # as wipe.yaml: n_c(0) from the settled force
+    # as wipe.yaml: n_c(0) from the settled force; gamma_n = 600, beta_n = 3 (README: deviations)
+    params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0}
     inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
   kappa:
     kind: automation_level

@@ -46,7 +46,11 @@ blocks:
     inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
   normal:
     kind: normal_estimator
-    params: {debounce: 0.8}           # contact confirmed over 0.8 s: n_c(0) from the settled force
+    # contact confirmed over 0.8 s: n_c(0) from the settled force. gamma_n = 600, beta_n = 3
+    # instead of the paper's 60 and 1: the lag behind a turning plane is about
+    # 1/beta_n + 1/(gamma_n lambda) (lambda ~ 0.014/beta_n for an 8 cm, 3 s circle), at least
+    # 2.2 s with gamma_n = 60 whatever beta_n: 4.7 deg behind at 2 deg/s (README: deviations).
+    params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0}
     inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
   kappa:
     kind: automation_level
