@@ -151,7 +151,7 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
 }
 
 /// The CI subset of diagrams/sweeps/envelope.yaml: scenarios spread over the classes that
-/// pass today (the README's table has the whole envelope's counts).
+/// pass today (the README's table has the whole envelope's counts). `SWEEP_SUBSET=a,b` runs others.
 #[test]
 fn envelope_ci_subset_passes() {
     let dir = tempfile::tempdir().unwrap();
@@ -165,18 +165,19 @@ fn envelope_ci_subset_passes() {
     assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
 }
 
-/// Names of the CI subset.
-const CI_SUBSET: [&str; 12] = [
+/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet).
+const CI_SUBSET: [&str; 13] = [
     "rotating_surface",
-    "circle_5cm",
-    "ellipse_3cm",
+    "tilt_y_20",
+    "tilt_xy_30",
+    "window_x_circle",
     "figure8_3cm",
-    "circle_T4.0",
+    "circle_T5.0",
     "circle_2.0N",
-    "figure8_2.0N",
-    "pause_circle_10.0N_y40",
     "pause_circle_10.0N_xz40",
-    "turn_y1",
+    "turn_x2",
+    "turn_ym2",
     "noise_ft0.2_seed1",
+    "hold_still_3.0s",
     "let_go_at_kappa0.7",
 ];
