@@ -50,7 +50,7 @@ blocks:
     # instead of the paper's 60 and 1: the lag behind a turning plane is about
     # 1/beta_n + 1/(gamma_n lambda) (lambda ~ 0.014/beta_n for an 8 cm, 3 s circle), at least
     # 2.2 s with gamma_n = 60 whatever beta_n: 4.7 deg behind at 2 deg/s (README: deviations).
-    params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0}
+    params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0, force_tau: 0.05}   # force_tau: the thresholds see F_c low-passed (sensor noise)
     inputs: {v: robot.v, F_c: ft.F_c, kappa: kappa.kappa}
   kappa:
     kind: automation_level
@@ -90,7 +90,7 @@ blocks:
   # --- control: pause mode, hybrid force/position controller, energy tank ---
   supervisor:
     kind: task_supervisor
-    params: {lift: 0.10}
+    params: {lift: 0.10, approach_force: 5.0}   # re-approach pressing at least 5 N (> normal.contact_on, 3 N)
     inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
   controller:
     kind: hybrid_controller

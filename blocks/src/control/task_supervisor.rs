@@ -142,6 +142,8 @@ pub struct TaskSupervisor {
     pub approach_speed: f64,
     /// Duration of the blend onto the task's reference after contact (s).
     pub engage_time: f64,
+    /// Smallest force along the held normal while re-approaching (N; 0: the learned force).
+    pub approach_force: f64,
     /// Current mode.
     pub mode: Mode,
     /// Normal held since the pause (unit).
@@ -162,7 +164,16 @@ impl TaskSupervisor {
     /// A supervisor in run mode.
     pub fn new(lift: f64, speed: f64, approach_speed: f64) -> Self {
         let n = Vector3::new(0.0, 0.0, -1.0);
-        Self { lift, speed, approach_speed, engage_time: 1.0, mode: Mode::Run, n_held: n, n_last: n }
+        Self {
+            lift,
+            speed,
+            approach_speed,
+            engage_time: 1.0,
+            approach_force: 0.0,
+            mode: Mode::Run,
+            n_held: n,
+            n_last: n,
+        }
     }
 
     /// Duration of the lift (s).
@@ -229,7 +240,14 @@ impl TaskSupervisor {
                 let (p_ref, v_ref) = self.motion(&mode, &n, t, &u.p_d);
                 // Lifting: no force. Re-approaching and engaging: the learned force, so the
                 // tool presses as soon as it touches instead of bouncing off.
-                let f_ref = if matches!(mode, Mode::Lift { .. }) { Vector3::zeros() } else { u.f_d };
+                // Re-approaching, the force along the held normal is at least `approach_force`: a
+                // learned force under the contact detector's threshold (a 2 N figure-8) never
+                // made contact, and the tool pressed on for 36 s (issue #9, class 1).
+                let f_ref = match mode {
+                    Mode::Lift { .. } => Vector3::zeros(),
+                    Mode::Approach { .. } => u.f_d + n * (self.approach_force - u.f_d.dot(&n)).max(0.0),
+                    _ => u.f_d,
+                };
                 References { p_ref, v_ref, f_ref, hold: true, mode }
             }
         };
@@ -259,6 +277,9 @@ params! {
         /// After contact, the reference blends onto the task's (rotated) reference over this
         /// time, with learning and kappa still held.
         engage_time: f64 = 1.0, "s";
+        /// Smallest force along the normal while re-approaching (0: the learned force alone);
+        /// above the normal estimator's `contact_on`, so a weak learned force still makes contact.
+        approach_force: f64 = 0.0, "N";
     }
 }
 
@@ -278,6 +299,7 @@ impl BlockKind for TaskSupervisorBlock {
         check::positive("approach_speed", p.approach_speed)?;
         let mut core = TaskSupervisor::new(p.lift, p.speed, p.approach_speed);
         core.engage_time = check::positive("engage_time", p.engage_time)?;
+        core.approach_force = check::non_negative("approach_force", p.approach_force)?;
         Ok(Self { core })
     }
 }

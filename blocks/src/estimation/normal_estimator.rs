@@ -99,6 +99,8 @@ pub struct NormalEstimatorConfig {
     pub debounce: f64,
     /// Unit estimate before the first contact (also the first `n_0`).
     pub n_init: Vector3<f64>,
+    /// Time constant of the low-pass on `F_c` that the contact thresholds see (s; 0: none).
+    pub force_tau: f64,
 }
 
 /// The pure core: contact detection, eqs. (1)-(2) and the teaching normal.
@@ -113,6 +115,8 @@ pub struct NormalEstimator {
     pending: f64,
     /// Sum of `F_c` while a contact is pending (for the initialisation).
     f_sum: Vector3<f64>,
+    /// `F_c` low-passed with `force_tau`, for the thresholds.
+    f_filt: Vector3<f64>,
 }
 
 impl NormalEstimator {
@@ -120,7 +124,16 @@ impl NormalEstimator {
     pub fn new(mut cfg: NormalEstimatorConfig) -> Self {
         cfg.n_init = cfg.n_init.normalize();
         let n = cfg.n_init;
-        Self { cfg, n_c: n, l_n: Matrix3::zeros(), n_0: n, contact: false, pending: 0.0, f_sum: Vector3::zeros() }
+        Self {
+            cfg,
+            n_c: n,
+            l_n: Matrix3::zeros(),
+            n_0: n,
+            contact: false,
+            pending: 0.0,
+            f_sum: Vector3::zeros(),
+            f_filt: Vector3::zeros(),
+        }
     }
 
     /// Advances by `dt` (s) with tool velocity `v` (m/s), contact force `f_c`
@@ -139,7 +152,17 @@ impl NormalEstimator {
 
     /// Contact hysteresis and debounce; (re-)initialises `n_c` and `L_n` at a new contact.
     fn detect_contact(&mut self, f_c: &Vector3<f64>, dt: f64) {
-        let f = f_c.norm();
+        // The thresholds see the force low-passed (exact first-order discretisation): with
+        // 0.3-0.5 N of sensor noise per axis the raw |F_c| stays above contact_off = 1 N
+        // after a lift-off, and the loss of contact was never seen (issue #9, class 2).
+        if self.cfg.force_tau > 0.0 {
+            if f_c.iter().all(|x| x.is_finite()) {
+                self.f_filt += (f_c - self.f_filt) * (1.0 - (-dt / self.cfg.force_tau).exp());
+            }
+        } else {
+            self.f_filt = *f_c;
+        }
+        let f = self.f_filt.norm();
         // A NaN force crosses neither threshold: the state is held.
         let crossing = if self.contact { f < self.cfg.contact_off } else { f >= self.cfg.contact_on && f.is_finite() };
         if !crossing {
@@ -260,6 +283,8 @@ params! {
         /// Time a threshold must stay crossed before the contact state changes;
         /// the initial normal is the mean force over the second half of this window.
         debounce: f64 = 0.01, "s";
+        /// Time constant of the low-pass on `F_c` that the contact thresholds see (0: none).
+        force_tau: f64 = 0.0, "s";
         /// Normal estimate before the first contact, also the first n_0 (normalised; non-zero).
         n_init: [f64; 3] = [0.0, 0.0, -1.0], "1";
     }
@@ -297,6 +322,7 @@ impl BlockKind for NormalEstimatorBlock {
             ));
         }
         check::non_negative("debounce", p.debounce)?;
+        check::non_negative("force_tau", p.force_tau)?;
         check::all_finite("n_init", &p.n_init)?;
         let n_init = Vector3::from(p.n_init);
         if n_init.norm() < 1e-9 {
@@ -310,6 +336,7 @@ impl BlockKind for NormalEstimatorBlock {
                 contact_off: p.contact_off,
                 debounce: p.debounce,
                 n_init,
+                force_tau: p.force_tau,
             }),
         })
     }
@@ -629,6 +656,7 @@ mod tests {
             contact_on: cfg.contact_on,
             contact_off: cfg.contact_off,
             debounce: 0.0,
+            force_tau: 0.0,
             n_init: Vector3::from(cfg.n_init),
         });
         let f = Vector3::new(0.0, 0.0, PRESS);
@@ -662,6 +690,7 @@ mod tests {
             contact_on: p.contact_on,
             contact_off: p.contact_off,
             debounce: p.debounce,
+            force_tau: p.force_tau,
             n_init: n * theta0.cos() + t1 * theta0.sin(),
         };
         let mut core = NormalEstimator::new(cfg);
@@ -690,6 +719,7 @@ mod tests {
                 contact_on: p.contact_on,
                 contact_off: p.contact_off,
                 debounce: 0.0,
+                force_tau: 0.0,
                 n_init: n_start,
             });
             core.step(&Vector3::zeros(), &(-PRESS * n_start), 0.0, dt);
