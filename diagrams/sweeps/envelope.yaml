@@ -262,4 +262,5 @@ groups:
       - {G: 40, P: figure8, S: "[0.08, 0.06]", T2: 5.0}
       - {G: 60, P: ellipse, S: "[0.10, 0.05]", T2: 3.5}
     set:
+      - "surface.schedule=[]"   # wipe.yaml turns the surface at 82 s (its pause); no pause here
       - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P}, size: {S}, period: {T2}, force: 10.0, {until}}, {alone}]"
