@@ -1,7 +1,8 @@
 //! `pa-graph sweep SWEEP.yaml`: many scenarios (a diagram, `--set` overrides, a duration),
 //! run in parallel on every core (rayon), each recorded to `<out>/<scenario>.mcap`, measured
 //! online by the paper's criteria ([`probe`]), tabulated to `<out>/<name>.csv` and `.jsonl`
-//! ([`table`]). `--shard K/N` runs every N-th scenario from the K-th (the table is then
+//! ([`table`]); the diagram's own `metrics:`/`checks:` (the engine's, `Simulation::metrics`)
+//! join the row as `diagram.<name>`. `--shard K/N` runs every N-th scenario from the K-th (the table is then
 //! `<name>.shard-K-of-N`), and `pa-graph sweep merge` joins shards' tables into the whole one.
 
 pub mod probe;
@@ -145,7 +146,9 @@ fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar
     }
     bar.inc(since);
     sim.finish().map_err(|e| format!("scenario {}: {e}", s.name))?;
-    Ok(Row::new(s, of, &probe.metrics(), error, sim.time()))
+    let mut row = Row::new(s, of, &probe.metrics(), error, sim.time());
+    row.add_engine(&sim.metrics(), &sim.checks());
+    Ok(row)
 }
 
 /// `pa-graph sweep merge`: joins shards' `.jsonl` tables into `<out>.csv` and `.jsonl`.

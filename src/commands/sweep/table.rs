@@ -74,6 +74,22 @@ impl Row {
         }
     }
 
+    /// Adds the diagram's own declared metrics and checks (computed online by the engine) as
+    /// `diagram.<name>`; a failed check fails the row.
+    pub fn add_engine(&mut self, metrics: &[pa_graph_engine::MetricValue], checks: &[pa_graph_engine::CheckOutcome]) {
+        self.metrics.extend(metrics.iter().map(|m| (format!("diagram.{}", m.name), m.value)));
+        for c in checks {
+            self.checks.push(Outcome {
+                metric: format!("diagram.{}", c.metric),
+                min: c.bound.min,
+                max: c.bound.max,
+                value: c.value,
+                pass: c.pass,
+            });
+            self.pass &= c.pass;
+        }
+    }
+
     /// The failed criteria as `metric = value (bound)`.
     pub fn failures(&self) -> Vec<String> {
         let mut v: Vec<String> = self
