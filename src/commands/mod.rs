@@ -7,6 +7,7 @@ pub mod plot;
 pub mod plot_topics;
 pub mod recover;
 pub mod run;
+pub mod sweep;
 
 use pa_graph_engine::diagram::{self, Override};
 use pa_graph_engine::Diagram;
