@@ -33,6 +33,12 @@ enum Command {
         /// Print the report (metrics, checks) as JSON.
         #[arg(long)]
         json: bool,
+        /// Add a metric, YAML as in `metrics:`: 'err: {rms: "ft.F_c[2] + 10", after: 5}'.
+        #[arg(long = "metric", value_name = "'NAME: {REDUCER: EXPR, ...}'")]
+        metric: Vec<String>,
+        /// Add a check, YAML as in `checks:`: '{metric: err, max: 1.0}'.
+        #[arg(long = "check", value_name = "'{metric: NAME, max: X}'")]
+        check: Vec<String>,
     },
     /// Check a diagram and print its schedule.
     Check {
@@ -68,8 +74,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, out, set, duration, json } => {
-            match commands::run::run(&file, &out, &set, duration, json) {
+        Command::Run { file, out, set, duration, json, metric, check } => {
+            match commands::run::run(&file, &out, &set, (&metric, &check), duration, json) {
                 Ok(false) => return ExitCode::from(pa_graph::report::CHECK_FAILED),
                 other => other.map(|_| ()),
             }

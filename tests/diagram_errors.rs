@@ -161,3 +161,14 @@ fn the_cli_reports_errors_without_panicking() {
         assert!(!stderr.contains("panicked"), "{f}: {stderr}");
     }
 }
+
+#[test]
+fn metric_names_an_unknown_port() {
+    // `check` rejects it too: the expression is resolved when the diagram is built
+    expect("bad_metric.yaml", ErrorKind::UnknownPort, Some(10), None, None, &[":10:22:", "no output `yy`", "`y`"]);
+    let out = Command::new(env!("CARGO_BIN_EXE_pa-graph"))
+        .args(["check", broken("bad_metric.yaml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no output `yy`"));
+}

@@ -46,11 +46,41 @@ fn filtered_sine_attenuates_the_ripple_as_a_first_order_filter() {
 #[test]
 fn pi_loop_removes_the_steady_state_error() {
     let dir = tempfile::tempdir().unwrap();
-    run_cli("diagrams/examples/pi_loop.yaml", dir.path());
+    let report = run_cli("diagrams/examples/pi_loop.yaml", dir.path());
+    // The declared metrics, computed during the run, agree with the recording.
+    let metrics = report["metrics"].as_object().unwrap();
+    assert!(metrics.len() >= 4 && metrics.values().all(|v| v.is_f64()), "{report}");
+    assert_eq!(report["passed"], serde_json::json!(true), "{report}");
     let rec = record::read(&dir.path().join("pi_loop.mcap")).unwrap();
+    let (t, y) = (&rec.series("/plant/y").unwrap().times, &rec.series("/plant/y").unwrap().values);
+    let t90 = t.iter().zip(y).find(|(_, v)| v[0] >= 0.9).map(|(t, _)| t - 0.5).unwrap();
+    assert!((metrics["rise_time"].as_f64().unwrap() - t90).abs() < 1e-9, "{report}");
+    let fin = (1.0 - y.last().unwrap()[0]).abs();
+    assert!((metrics["final_error"].as_f64().unwrap() - fin).abs() < 1e-15, "{report}");
     let y = rec.series("/plant/y").unwrap();
     assert!(y.values[400][0].abs() < 1e-12, "nothing moves before the step");
     let last = y.last().unwrap()[0];
     assert!((last - 1.0).abs() < 1e-3, "final output {last}");
     assert_eq!(rec.series("/integral/y").unwrap().len(), 600, "every 10th tick of 6000");
+}
+
+#[test]
+fn a_failed_check_sets_exit_status_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let pi = common::repo("diagrams/examples/pi_loop.yaml");
+        let mut args = vec!["run", pi.to_str().unwrap(), "--out", dir.path().to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        Command::new(env!("CARGO_BIN_EXE_pa-graph")).args(&args).output().unwrap()
+    };
+    let out = run(&["--metric", "peak: {max: plant.y}", "--check", "{metric: peak, max: 0.5}"]);
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["passed"], serde_json::json!(false));
+    assert!((report["metrics"]["peak"].as_f64().unwrap() - 1.0).abs() < 1e-5, "{report}");
+    // an error in an added metric is an error (status 1), located in the option
+    let out = run(&["--metric", "peak: {max: plant.yy}"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.starts_with("--metric peak: {max: plant.yy}:1:19: error[unknown-port]"), "{err}");
 }

@@ -3,8 +3,8 @@
 use pa_graph_engine::Simulation;
 use std::path::Path;
 
-/// Checks the diagram and prints its schedule, one block per line, with the
-/// fused group (native code) each block runs in, if any.
+/// Checks the diagram (its metrics' expressions included) and prints its metrics and its
+/// schedule, one block per line, with the fused group (native code) each block runs in, if any.
 pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
     let sim = Simulation::new(super::load(file, set)?);
     let d = sim.diagram();
@@ -18,6 +18,13 @@ pub fn check(file: &Path, set: &[String]) -> Result<(), String> {
     );
     let groups = (0..d.blocks.len()).filter_map(|b| sim.fused_group(b)).max().map_or(0, |g| g + 1);
     println!("native code: {} of {} blocks, in {groups} fused group(s)", sim.fused_blocks(), d.blocks.len());
+    let (metrics, checks) = (d.metrics.list(), d.metrics.check_list());
+    if !metrics.is_empty() {
+        println!("metrics: {} ({} checked): every signal they read exists", metrics.len(), checks.len());
+        for m in metrics {
+            println!("  {}: {}", m.name, m.describe());
+        }
+    }
     println!("schedule:");
     for (k, &b) in d.order.iter().enumerate() {
         let fused = sim.fused_group(b).map(|g| format!("  [fused group {}]", g + 1)).unwrap_or_default();

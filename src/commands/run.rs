@@ -2,16 +2,29 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use pa_graph::report::Report;
+use pa_graph_engine::diagram::{self, Section};
 use pa_graph_engine::record::RecordStats;
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs the diagram, records it to `out/<name>.mcap`, prints its metrics and checks; returns
-/// whether every check passed.
-pub fn run(file: &Path, out: &Path, set: &[String], duration: Option<f64>, json: bool) -> Result<bool, String> {
-    let d = super::load(file, set)?;
+/// Runs the diagram with the `--metric` and `--check` options `added`, records it to
+/// `out/<name>.mcap`, prints its metrics and checks; returns whether every check passed.
+pub fn run(
+    file: &Path,
+    out: &Path,
+    set: &[String],
+    added: (&[String], &[String]),
+    duration: Option<f64>,
+    json: bool,
+) -> Result<bool, String> {
+    let mut d = super::load(file, set)?;
+    for (texts, origin, section) in [(added.0, "--metric", Section::Metrics), (added.1, "--check", Section::Checks)] {
+        for text in texts {
+            diagram::add_section(&mut d, &format!("{origin} {text}"), text, section).map_err(|e| e.to_string())?;
+        }
+    }
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;
     let path = out.join(format!("{}.mcap", d.name));

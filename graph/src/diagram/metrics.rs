@@ -46,26 +46,45 @@ pub(super) fn read(
     into: &mut Metrics,
 ) -> Result<(), DiagramError> {
     if let Some(section) = map.get("metrics") {
-        let path = join(prefix, "metrics");
-        let Some(metrics) = section.as_mapping() else {
-            return Err(bad(src, &path, "`metrics` must map metric names to `{reducer: expression, ...}`")
-                .help("metrics:\n    force_err: {rms: \"ft.F_c[2] + 10\", when: \"normal.contact\"}"));
-        };
-        for (k, spec) in metrics {
-            let name = key_str(k);
-            into.add(metric(src, &join(&path, &name), &name, spec, blocks)?);
-        }
+        read_metrics(src, section, &join(prefix, "metrics"), blocks, into)?;
     }
     if let Some(section) = map.get("checks") {
-        let path = join(prefix, "checks");
-        let Some(list) = section.as_sequence() else {
-            return Err(bad(src, &path, "`checks` must be a list of `{metric: name, min: x, max: y}`"));
-        };
-        for (i, item) in list.iter().enumerate() {
-            check(src, &join(&path, &i.to_string()), item, into)?;
-        }
+        read_checks(src, section, &join(prefix, "checks"), into)?;
     }
     Ok(())
+}
+
+/// Reads a `metrics:` mapping (name -> metric) at marks path `path`.
+pub(super) fn read_metrics(
+    src: &Source,
+    section: &Value,
+    path: &str,
+    blocks: &[BlockInstance],
+    into: &mut Metrics,
+) -> Result<(), DiagramError> {
+    let Some(metrics) = section.as_mapping() else {
+        return Err(bad(src, path, "`metrics` must map metric names to `{reducer: expression, ...}`")
+            .help("metrics:\n    force_err: {rms: \"ft.F_c[2] + 10\", when: \"normal.contact\"}"));
+    };
+    for (k, spec) in metrics {
+        let name = key_str(k);
+        into.add(metric(src, &join(path, &name), &name, spec, blocks)?);
+    }
+    Ok(())
+}
+
+/// Reads a `checks:` list (or one check) at marks path `path`.
+pub(super) fn read_checks(src: &Source, section: &Value, path: &str, into: &mut Metrics) -> Result<(), DiagramError> {
+    match section {
+        Value::Sequence(list) => {
+            for (i, item) in list.iter().enumerate() {
+                check(src, &join(path, &i.to_string()), item, into)?;
+            }
+            Ok(())
+        }
+        Value::Mapping(_) if path.is_empty() => check(src, path, section, into),
+        _ => Err(bad(src, path, "`checks` must be a list of `{metric: name, min: x, max: y}`")),
+    }
 }
 
 fn bad(src: &Source, path: &str, msg: impl Into<String>) -> DiagramError {

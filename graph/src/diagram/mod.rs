@@ -181,15 +181,41 @@ pub fn load_file_with(
     Ok(d)
 }
 
-/// Adds the metrics and checks of `c` to a built diagram; errors are located in `c.origin`.
-pub fn add_criteria(d: &mut Diagram, c: &Criteria) -> Result<(), DiagramError> {
-    let file = c.origin.as_str();
-    let marks = marks::mark(&c.text).map_err(|e| DiagramError::new(ErrorKind::Syntax, file, e.message).at(e.pos))?;
-    let root: serde_yaml::Value = serde_yaml::from_str(&c.text).map_err(|e| {
+/// What [`add_section`] reads: a `metrics:` mapping, or checks (a list, or one check).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Section {
+    /// `NAME: {reducer: expression, ...}` entries (the body of a `metrics:` section).
+    Metrics,
+    /// `{metric: NAME, min: X, max: Y}`, or a list of them.
+    Checks,
+}
+
+/// Adds metrics or checks written as `text` alone (e.g. a command-line option's value,
+/// `origin` naming it in errors): `text` is the body of a `metrics:` section or checks.
+pub fn add_section(d: &mut Diagram, origin: &str, text: &str, section: Section) -> Result<(), DiagramError> {
+    let (marks, root) = parse_criteria(origin, text)?;
+    let overridden = BTreeMap::new();
+    let src = build::Source { file: origin, text, marks: &marks, overridden: &overridden, base_dir: Path::new("") };
+    match section {
+        Section::Metrics => metrics::read_metrics(&src, &root, "", &d.blocks, &mut d.metrics),
+        Section::Checks => metrics::read_checks(&src, &root, "", &mut d.metrics),
+    }
+}
+
+fn parse_criteria(file: &str, text: &str) -> Result<(marks::Marks, serde_yaml::Value), DiagramError> {
+    let marks = marks::mark(text).map_err(|e| DiagramError::new(ErrorKind::Syntax, file, e.message).at(e.pos))?;
+    let root: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| {
         let mut err = DiagramError::new(ErrorKind::Syntax, file, e.to_string());
         err.pos = e.location().map(|l| Pos { line: l.line(), col: l.column() });
         err
     })?;
+    Ok((marks, root))
+}
+
+/// Adds the metrics and checks of `c` to a built diagram; errors are located in `c.origin`.
+pub fn add_criteria(d: &mut Diagram, c: &Criteria) -> Result<(), DiagramError> {
+    let file = c.origin.as_str();
+    let (marks, root) = parse_criteria(file, &c.text)?;
     let mut node = &root;
     for key in c.at.split('/').filter(|k| !k.is_empty()) {
         let next = match node {

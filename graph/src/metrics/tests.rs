@@ -253,3 +253,20 @@ fn criteria_from_outside_are_added_and_located() {
     let e = add_criteria(&mut d, &Criteria { at: "nope".into(), ..Criteria::new("s.yaml", "a: 1") }).unwrap_err();
     assert_eq!(e.file, "s.yaml");
 }
+
+#[test]
+fn sections_from_the_command_line() {
+    use crate::diagram::{add_section, Section};
+    let mut d = diagram("").unwrap();
+    add_section(&mut d, "--metric", "peak: {max: src.y}", Section::Metrics).unwrap();
+    add_section(&mut d, "--check", "{metric: peak, max: 2}", Section::Checks).unwrap();
+    add_section(&mut d, "--check", "[{metric: peak, min: 2}]", Section::Checks).unwrap();
+    let mut sim = Simulation::new(d);
+    sim.run().unwrap();
+    assert_eq!(sim.checks().iter().map(|c| c.pass).collect::<Vec<_>>(), [false, true]);
+    let mut d = diagram("").unwrap();
+    let e = add_section(&mut d, "--metric", "peak: {max: \"src.y +\"}", Section::Metrics).unwrap_err();
+    assert_eq!((e.file.as_str(), e.pos.map(|p| p.col)), ("--metric", Some(21)));
+    let e = add_section(&mut d, "--check", "{metric: nope, max: 1}", Section::Checks).unwrap_err();
+    assert!(e.message.contains("no metric `nope`"), "{e}");
+}
