@@ -196,6 +196,7 @@ struct Kept {
 }
 
 impl Kept {
+    /// Keeps message `seq`; uses keep in their own order, [`Kept::finish`] sorts.
     fn push(&mut self, seq: u64, t: f64, v: &[f64]) {
         if self.at.last().is_some_and(|l| l.0 == seq) {
             return;
@@ -203,6 +204,20 @@ impl Kept {
         self.width = v.len();
         self.at.push((seq, t));
         self.values.extend_from_slice(v);
+    }
+
+    /// Sorts by message number and drops duplicates (several uses keep one message).
+    fn finish(self) -> (Vec<f64>, Vec<f64>, usize) {
+        let w = self.width;
+        let mut order: Vec<usize> = (0..self.at.len()).collect();
+        order.sort_by_key(|&k| self.at[k].0);
+        order.dedup_by_key(|k| self.at[*k].0);
+        let times = order.iter().map(|&k| self.at[k].1).collect();
+        let mut values = Vec::with_capacity(order.len() * w);
+        for k in order {
+            values.extend_from_slice(&self.values[k * w..(k + 1) * w]);
+        }
+        (times, values, w)
     }
 }
 
@@ -286,32 +301,9 @@ impl Slicer {
         order.dedup_by_key(|k| self.cand[*k].0);
         for k in order {
             let (seq, t, _) = self.cand[k];
-            out.push_sorted(seq, t, &self.vals[k * self.width..(k + 1) * self.width]);
+            out.push(seq, t, &self.vals[k * self.width..(k + 1) * self.width]);
         }
         self.cand.clear();
-    }
-}
-
-impl Kept {
-    /// Like `push`, for messages that may come out of order between uses (sorted at the end).
-    fn push_sorted(&mut self, seq: u64, t: f64, v: &[f64]) {
-        self.width = v.len();
-        self.at.push((seq, t));
-        self.values.extend_from_slice(v);
-    }
-
-    /// Sorts by message number and drops duplicates (several uses keep one message).
-    fn finish(self) -> (Vec<f64>, Vec<f64>, usize) {
-        let w = self.width;
-        let mut order: Vec<usize> = (0..self.at.len()).collect();
-        order.sort_by_key(|&k| self.at[k].0);
-        order.dedup_by_key(|k| self.at[*k].0);
-        let times = order.iter().map(|&k| self.at[k].1).collect();
-        let mut values = Vec::with_capacity(order.len() * w);
-        for k in order {
-            values.extend_from_slice(&self.values[k * w..(k + 1) * w]);
-        }
-        (times, values, w)
     }
 }
 
