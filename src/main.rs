@@ -41,6 +41,12 @@ enum Command {
         /// Print the report (metrics, checks) as JSON.
         #[arg(long)]
         json: bool,
+        /// Add a metric, YAML as in `metrics:`: 'err: {rms: "ft.F_c[2] + 10", after: 5}'.
+        #[arg(long = "metric", value_name = "'NAME: {REDUCER: EXPR, ...}'")]
+        metric: Vec<String>,
+        /// Add a check, YAML as in `checks:`: '{metric: err, max: 1.0}'.
+        #[arg(long = "check", value_name = "'{metric: NAME, max: X}'")]
+        check: Vec<String>,
     },
     /// Check a diagram and print its schedule.
     Check {
@@ -127,9 +133,9 @@ enum SweepCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, from, out, set, duration, json } => {
+        Command::Run { file, from, out, set, duration, json, metric, check } => {
             match commands::run::config(file.as_deref(), from.as_deref(), &set, duration)
-                .and_then(|config| commands::run::run(&config, &out, json))
+                .and_then(|config| commands::run::run(&config, &out, (&metric, &check), json))
             {
                 Ok(false) => return ExitCode::from(pa_graph::report::CHECK_FAILED),
                 other => other.map(|_| ()),

@@ -3,6 +3,7 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use pa_graph::provenance::Config;
 use pa_graph::report::Report;
+use pa_graph_engine::diagram::{self, Section};
 use pa_graph_engine::record::{Extras, RecordStats};
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
@@ -24,11 +25,17 @@ pub fn config(
     }
 }
 
-/// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints its
-/// metrics and checks; returns whether every check passed.
-pub fn run(config: &Config, out: &Path, json: bool) -> Result<bool, String> {
+/// Runs the configuration with the `--metric` and `--check` options `added`, records it to
+/// `out/<name>.mcap` with its provenance, prints its metrics and checks; returns whether
+/// every check passed.
+pub fn run(config: &Config, out: &Path, added: (&[String], &[String]), json: bool) -> Result<bool, String> {
     let mut d = config.load(&pa_graph_blocks::registry()).map_err(|e| super::show(&e, json))?;
     super::check_plots(&config.text, &config.file, &d)?;
+    for (texts, origin, section) in [(added.0, "--metric", Section::Metrics), (added.1, "--check", Section::Checks)] {
+        for text in texts {
+            diagram::add_section(&mut d, &format!("{origin} {text}"), text, section).map_err(|e| super::show(&e, json))?;
+        }
+    }
     let duration = config.duration;
     let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
     pa_graph::foxglove::add(&config.text, &mut d, &config.folder, &mut extras)?;
