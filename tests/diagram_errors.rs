@@ -236,6 +236,7 @@ fn check_validates_plot_topics_before_the_run() {
     );
     assert!(stderr.contains("reads `/src/y[1]`, but `/src/y` has 1 element(s)"), "{stderr}");
     assert!(stderr.contains("bad_plot_topic.yaml:11:"), "located in the file: {stderr}");
+}
 
 #[test]
 fn metric_names_an_unknown_port() {

@@ -316,7 +316,15 @@ pub enum Section {
 pub fn add_section(d: &mut Diagram, origin: &str, text: &str, section: Section) -> Result<(), DiagramError> {
     let (marks, root) = parse_criteria(origin, text)?;
     let overridden = BTreeMap::new();
-    let src = build::Source { file: origin, text, marks: &marks, overridden: &overridden, base_dir: Path::new("") };
+    let origins = subsystem::Origins::new();
+    let src = build::Source {
+        file: origin,
+        text,
+        marks: &marks,
+        overridden: &overridden,
+        base_dir: Path::new(""),
+        origins: &origins,
+    };
     match section {
         Section::Metrics => metrics::read_metrics(&src, &root, "", &d.blocks, &mut d.metrics),
         Section::Checks => metrics::read_checks(&src, &root, "", &mut d.metrics),
