@@ -5,13 +5,15 @@
 //! - [`learning`]: oscillators, frequency extraction, periodic DMP, force RBF;
 //! - [`estimation`]: surface normal, automation level, task rotation;
 //! - [`control`]: hybrid force/position controller, energy tank, observer, supervisor;
-//! - [`plant`]: robot arm, contact surface, force/torque sensor, simulated person.
+//! - [`plant`]: robot arm, contact surface, force/torque sensor, simulated person;
+//! - [`faults`]: dropout, spike, delay, stuck, clip, bias drift, to inject into any wire.
 //!
 //! Each block keeps the paper's math in a pure core (a plain struct with no
 //! engine types) and a thin [`pa_graph_engine::Block`] wrapper.
 
 pub mod control;
 pub mod estimation;
+pub mod faults;
 pub mod learning;
 pub mod math;
 pub mod plant;
@@ -26,5 +28,6 @@ pub fn registry() -> Registry {
     estimation::register(&mut r);
     control::register(&mut r);
     plant::register(&mut r);
+    faults::register(&mut r);
     r
 }
