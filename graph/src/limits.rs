@@ -61,7 +61,7 @@ pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
 }
 
 /// Longest error message (characters); a longer one (it quotes a huge value) is cut.
-pub const MAX_MESSAGE_CHARS: usize = 400;
+pub const MAX_MESSAGE_CHARS: usize = 1000;
 
 /// `text` cut to [`QUOTE_CHARS`] characters, with the full length said if it was cut.
 pub fn quote(text: &str) -> String {

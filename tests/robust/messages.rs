@@ -59,7 +59,7 @@ fn huge_values_are_cut_to_a_short_prefix() {
     let text = pi_loop_text().replacen("name: pi_loop", &format!("name: [{huge}]"), 1);
     let (code, _, err) = check_file(dir.path(), text.as_bytes());
     assert_eq!(code, Some(1));
-    assert!(err.len() < 1500 && err.contains("d.yaml:1:"), "{} bytes: {}", err.len(), &err[..err.len().min(2000)]);
+    assert!(err.len() < 2500 && err.contains("d.yaml:1:"), "{} bytes: {}", err.len(), &err[..err.len().min(2000)]);
     let reg = pa_graph_blocks::registry();
     for set in [format!("ref.at={huge}"), format!("ref.at=[{huge}"), format!("{huge}.at=1"), format!("ref.{huge}=1")] {
         let e = match Override::parse(&set) {
@@ -67,7 +67,7 @@ fn huge_values_are_cut_to_a_short_prefix() {
             Ok(o) => load_str(&pi_loop_text(), "pi_loop.yaml", Path::new("."), &reg, &[o]).err().unwrap(),
         };
         let shown = e.to_string();
-        assert!(shown.len() < 1500, "{} bytes", shown.len());
+        assert!(shown.len() < 2500, "{} bytes", shown.len());
         assert!(shown.contains("characters"), "the cut is said: {shown}");
     }
 }
