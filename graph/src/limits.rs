@@ -44,7 +44,7 @@ pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
         return Err(format!("rate {rate_hz:?} Hz is outside the limits [{MIN_RATE_HZ:?}, {MAX_RATE_HZ:?}] Hz"));
     }
     let n = (duration_s * rate_hz).round();
-    if !(n >= 1.0) {
+    if n.is_nan() || n < 1.0 {
         return Err(format!(
             "duration {duration_s:?} s at {rate_hz:?} Hz is less than one tick ({:?} s)",
             1.0 / rate_hz

@@ -72,5 +72,5 @@ fn a_disk_that_fills_up_stops_the_run_and_recover_keeps_the_written_seconds() {
     assert!(ok, "{text}");
     let rec = pa_graph_engine::record::read(&fixed).unwrap();
     let last = rec.series("/kappa/kappa").unwrap().times.last().copied().unwrap();
-    assert!(last >= 1.0 && last <= t, "recovered up to {last} s of a run stopped at {t} s");
+    assert!((1.0..=t).contains(&last), "recovered up to {last} s of a run stopped at {t} s");
 }

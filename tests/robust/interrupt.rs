@@ -42,7 +42,7 @@ fn interrupted_run_is_finalised(signal: &str, code: i32) {
     // It stopped before the end (125 s) and kept what it had simulated.
     let rec = pa_graph_engine::record::read(&dir.path().join("wipe.mcap")).unwrap();
     let t_end = rec.series("/kappa/kappa").unwrap().times.last().copied().unwrap();
-    assert!(t_end >= 1.0 && t_end < 125.0, "last message at {t_end} s");
+    assert!((1.0..125.0).contains(&t_end), "last message at {t_end} s");
 }
 
 #[test]

@@ -83,7 +83,7 @@ impl Block for BiasDrift {
     }
 
     fn output(&mut self, tick: &Tick, u: &Inputs, y: &mut Outputs) {
-        let elapsed = (tick.t >= self.at && tick.t < self.until).then(|| tick.t - self.at);
+        let elapsed = (tick.t >= self.at && tick.t < self.until).then_some(tick.t - self.at);
         bias_drift(elapsed, &self.b0, &self.rate, u.slice(0), y.slice_mut(0));
     }
 }
