@@ -30,7 +30,7 @@ fn a_byte_order_mark_is_accepted() {
 fn invalid_utf8_is_located() {
     let dir = tempfile::tempdir().unwrap();
     let mut raw = pi_loop_text().replacen("kind: step", "kind: st#p", 1).into_bytes();
-    let at = raw.iter().position(|&b| b == b'#').unwrap();
+    let at = raw.windows(4).position(|w| w == b"st#p").unwrap() + 2;
     raw[at] = 0xff; // line 10, column 13
     let (code, _, err) = check_file(dir.path(), &raw);
     assert_eq!(code, Some(1), "{err}");
