@@ -7,6 +7,7 @@
 //! - [`control`]: hybrid force/position controller, energy tank, observer, supervisor;
 //! - [`plant`]: robot arm, contact surface, force/torque sensor, simulated person;
 //! - [`io`]: signals read from files (an MCAP topic).
+//! - [`faults`]: dropout, spike, delay, stuck, clip, bias drift, to inject into any wire.
 //!
 //! Each block keeps the paper's math in a pure core (a plain struct with no
 //! engine types) and a thin [`pa_graph_engine::Block`] wrapper.
@@ -14,6 +15,7 @@
 pub mod control;
 pub mod estimation;
 pub mod io;
+pub mod faults;
 pub mod learning;
 pub mod math;
 pub mod plant;
@@ -29,5 +31,6 @@ pub fn registry() -> Registry {
     control::register(&mut r);
     plant::register(&mut r);
     io::register(&mut r);
+    faults::register(&mut r);
     r
 }

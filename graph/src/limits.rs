@@ -44,7 +44,7 @@ pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
         return Err(format!("rate {rate_hz:?} Hz is outside the limits [{MIN_RATE_HZ:?}, {MAX_RATE_HZ:?}] Hz"));
     }
     let n = (duration_s * rate_hz).round();
-    if !(n >= 1.0) {
+    if n.is_nan() || n < 1.0 {
         return Err(format!(
             "duration {duration_s:?} s at {rate_hz:?} Hz is less than one tick ({:?} s)",
             1.0 / rate_hz
@@ -61,7 +61,7 @@ pub fn ticks(duration_s: f64, rate_hz: f64) -> Result<u64, String> {
 }
 
 /// Longest error message (characters); a longer one (it quotes a huge value) is cut.
-pub const MAX_MESSAGE_CHARS: usize = 400;
+pub const MAX_MESSAGE_CHARS: usize = 1000;
 
 /// `text` cut to [`QUOTE_CHARS`] characters, with the full length said if it was cut.
 pub fn quote(text: &str) -> String {
