@@ -65,13 +65,14 @@ impl SavitzkyGolay {
     /// the samples of a ring buffer `ring` (length `2m + 1`) whose oldest sample is
     /// at index `oldest`.
     pub fn apply(&self, ring: &[f64], oldest: usize) -> [f64; 3] {
-        let n = ring.len();
+        // Oldest to newest, in two contiguous runs (no index arithmetic per sample).
+        let (newer, older) = ring.split_at(oldest % ring.len().max(1));
         let mut out = [0.0; 3];
-        for k in 0..n {
-            let x = ring[(oldest + k) % n];
-            out[0] += self.c[0][k] * x;
-            out[1] += self.c[1][k] * x;
-            out[2] += self.c[2][k] * x;
+        let [c0, c1, c2] = &self.c;
+        for (((x, a), b), c) in older.iter().chain(newer).zip(c0).zip(c1).zip(c2) {
+            out[0] += a * x;
+            out[1] += b * x;
+            out[2] += c * x;
         }
         out
     }
