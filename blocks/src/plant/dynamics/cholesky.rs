@@ -3,7 +3,7 @@
 //!
 //! The loops take the size at run time but are inlined into [`factor_solve`], which
 //! calls them with the literal 7 for a 7-joint arm: the compiler then unrolls them as
-//! it would a fixed-size matrix (131 ns instead of 217 ns for nalgebra's dynamic
+//! it would a fixed-size matrix (121 ns instead of 197 ns for nalgebra's dynamic
 //! `Cholesky` + solve on the project's machine; `benches/dynamics.rs`).
 
 /// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower

@@ -399,7 +399,7 @@ impl ArmSim {
                 self.w[(axis, i)] = self.row[i];
             }
         }
-        mob.a = &self.w * self.w.transpose();
+        mob.a = Matrix3::from_fn(|r, c| self.w.row(r).dot(&self.w.row(c))); // W W^T, not allocating
         mob
     }
 
