@@ -135,14 +135,7 @@ pub struct PeriodicDmp {
 }
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
-fn deriv(
-    cfg: &DmpConfig,
-    basis: &mut CachedBasis,
-    rls: &KernelRls,
-    omega: f64,
-    g: &[f64],
-    x: &State,
-) -> State {
+fn deriv(cfg: &DmpConfig, basis: &mut CachedBasis, rls: &KernelRls, omega: f64, g: &[f64], x: &State) -> State {
     let psi = basis.eval(x[0]);
     let mut f = [0.0; 3];
     rls.predict(psi, &mut f);

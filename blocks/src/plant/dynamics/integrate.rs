@@ -53,7 +53,9 @@ use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity, rnea, RneaWork, GRAVITY};
 use super::spatial::SpatialInertia;
-use super::step_size::{crosses, fastest_mode, planned_normal_force, substeps_for, Mobility, CROSSING_SUBSTEPS, STIFF_BOUND};
+use super::step_size::{
+    crosses, fastest_mode, planned_normal_force, substeps_for, Mobility, CROSSING_SUBSTEPS, STIFF_BOUND,
+};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// A step is redone when a stage's contact makes the fastest-mode bound exceed
@@ -371,7 +373,8 @@ impl ArmSim {
         let ok = cholesky::factor_solve(self.m.as_mut_slice(), n, self.acc.as_mut_slice());
         if !ok || self.acc.iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
-            return mobility.then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
+            return mobility
+                .then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
         }
         mobility.then(|| (self.mobility(&tip), tip, v_tip))
     }
