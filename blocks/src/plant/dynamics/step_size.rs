@@ -76,7 +76,7 @@ pub fn planned_normal_force(surface: &Surface, p: &Vector3<f64>, v: &Vector3<f64
     let d = surface.penetration(p);
     let d_dot = v.dot(&surface.normal).max(0.0);
     let d_max = d.max(d + d_dot * dt);
-    (d_max > 0.0).then(|| surface.stiffness * d_max + surface.damping * d_dot)
+    (d_max > 0.0).then_some(surface.stiffness * d_max + surface.damping * d_dot)
 }
 
 /// True if the tip at `p` moving with `v` enters or leaves the surface within `dt`
