@@ -9,6 +9,7 @@ pub mod frequency_extractor;
 pub mod periodic_dmp;
 pub mod savgol;
 pub mod sliding_variance;
+pub mod zero_crossing_frequency;
 
 /// Registers the learning blocks.
 pub fn register(r: &mut Registry) {
@@ -16,4 +17,5 @@ pub fn register(r: &mut Registry) {
     r.add::<force_rbf::ForceRbfBlock>();
     r.add::<frequency_extractor::FrequencyExtractorBlock>();
     r.add::<periodic_dmp::PeriodicDmpBlock>();
+    r.add::<zero_crossing_frequency::ZeroCrossingFrequencyBlock>();
 }
