@@ -64,7 +64,16 @@ enum Command {
     Blocks {
         /// A kind name.
         kind: Option<String>,
+        /// List the kinds that can replace KIND with the same wiring.
+        #[arg(long, value_name = "KIND")]
+        compatible: Option<String>,
+        /// Print the port contract of every kind as Markdown (docs/fig2-wiring.md).
+        #[arg(long)]
+        markdown: bool,
     },
+    /// Print a JSON Schema of the diagram format (every kind, its parameters and ports), for
+    /// editors: a YAML language server validates and completes diagrams with it.
+    Schema,
 }
 
 fn main() -> ExitCode {
@@ -74,7 +83,10 @@ fn main() -> ExitCode {
         Command::Check { file, set, json } => commands::check::check(&file, &set, json),
         Command::Graph { file } => commands::graph::graph(&file),
         Command::Plot { file, out, plots } => commands::plot::plot(&file, out.as_deref(), plots.as_deref()),
-        Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),
+        Command::Blocks { kind, compatible, markdown } => {
+            commands::blocks::blocks(kind.as_deref(), compatible.as_deref(), markdown)
+        }
+        Command::Schema => commands::schema::schema(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@ pub mod graph;
 pub mod plot;
 pub mod plot_topics;
 pub mod run;
+pub mod schema;
 
 use pa_graph_engine::diagram::{self, Override};
 use pa_graph_engine::Diagram;
