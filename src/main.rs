@@ -114,7 +114,16 @@ enum Command {
     Blocks {
         /// A kind name.
         kind: Option<String>,
+        /// List the kinds that can replace KIND with the same wiring.
+        #[arg(long, value_name = "KIND")]
+        compatible: Option<String>,
+        /// Print the port contract of every kind as Markdown (docs/fig2-wiring.md).
+        #[arg(long)]
+        markdown: bool,
     },
+    /// Print a JSON Schema of the diagram format (every kind, its parameters and ports), for
+    /// editors: a YAML language server validates and completes diagrams with it.
+    Schema,
 }
 
 #[derive(Subcommand)]
@@ -154,7 +163,10 @@ fn main() -> ExitCode {
         Command::Sweep { merge: None, file: Some(file), out, shard, jobs, filter, json, set } => {
             commands::sweep::sweep(&file, &commands::sweep::Options { out, shard, jobs, filter, json, set })
         }
-        Command::Blocks { kind } => commands::blocks::blocks(kind.as_deref()),
+        Command::Blocks { kind, compatible, markdown } => {
+            commands::blocks::blocks(kind.as_deref(), compatible.as_deref(), markdown)
+        }
+        Command::Schema => commands::schema::schema(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ pub mod plot_topics;
 pub mod recover;
 pub mod run;
 pub mod sweep;
+pub mod schema;
 
 use pa_graph_engine::diagram::{self, Override};
 use pa_graph_engine::Diagram;

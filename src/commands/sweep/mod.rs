@@ -87,12 +87,12 @@ pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
     let base = out.join(&base_name);
     table::write(&base, &rows)?;
     if o.json {
-        print!("{}", table::jsonl(&rows));
+        out!("{}", table::jsonl(&rows));
     } else {
-        print!("{}", table::report(&rows));
+        out!("{}", table::report(&rows));
     }
     let failed = rows.iter().filter(|r| !r.pass).count();
-    eprintln!(
+    errln!(
         "{} scenarios in {wall:.1} s wall on {threads} threads; table {}.csv / .jsonl",
         rows.len(),
         base.display()
@@ -159,8 +159,8 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<(), String> {
         _ => out.to_path_buf(),
     };
     table::write(&base, &rows)?;
-    print!("{}", table::report(&rows));
-    eprintln!("{} scenarios merged into {}.csv / .jsonl", rows.len(), base.display());
+    out!("{}", table::report(&rows));
+    errln!("{} scenarios merged into {}.csv / .jsonl", rows.len(), base.display());
     Ok(())
 }
 
