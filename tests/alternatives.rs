@@ -19,12 +19,16 @@ struct Row {
     path_mm: f64,
 }
 
-/// Runs wipe.yaml for 40 s with `from` replaced by `to` in fig2.yaml (a copy in a temporary folder).
-fn run(from: &str, to: &str) -> Row {
+/// Runs wipe.yaml for 40 s with each `from` replaced by its `to` in fig2.yaml (a copy in a
+/// temporary folder).
+fn run(swap: &[(&str, &str)]) -> Row {
     let dir = tempfile::tempdir().unwrap();
-    let fig2 = std::fs::read_to_string(common::repo("diagrams/fig2.yaml")).unwrap();
-    assert!(fig2.contains(from), "fig2.yaml has `{from}`");
-    std::fs::write(dir.path().join("fig2.yaml"), fig2.replacen(from, to, 1)).unwrap();
+    let mut fig2 = std::fs::read_to_string(common::repo("diagrams/fig2.yaml")).unwrap();
+    for (from, to) in swap {
+        assert!(fig2.contains(from), "fig2.yaml has `{from}`");
+        fig2 = fig2.replacen(from, to, 1);
+    }
+    std::fs::write(dir.path().join("fig2.yaml"), fig2).unwrap();
     std::fs::copy(common::repo("diagrams/wipe.yaml"), dir.path().join("wipe.yaml")).unwrap();
     let urdf = format!("robot.urdf={}", common::repo("robots/kuka_lwr4plus.urdf").display());
     let o = [Override::parse(&urdf).unwrap()];
@@ -34,7 +38,7 @@ fn run(from: &str, to: &str) -> Row {
     let mut sim = Simulation::new(d);
     sim.set_duration(40.0);
     sim.record_to(&path).unwrap();
-    sim.run().unwrap_or_else(|e| panic!("{to}: {e}"));
+    sim.run().unwrap_or_else(|e| panic!("{swap:?}: {e}"));
     sim.finish().unwrap();
     let r = Run { rec: record::read(&path).unwrap() };
     let t_demo = r.first("/operator/phase", 0.0, |p| p == 1.0).expect("a demonstration");
@@ -61,17 +65,27 @@ fn run(from: &str, to: &str) -> Row {
     Row { t_99, omega_err, normal_deg: mean(&in_contact), path_mm }
 }
 
+/// The normal estimator's parameters in fig2.yaml.
+const NORMAL_PARAMS: &str = "params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0, force_tau: 0.05}";
+
 #[test]
 fn each_alternative_is_a_one_line_swap_that_learns_the_circle() {
     let swaps = [
-        ("paper (normal_estimator, frequency_extractor)", "kind: normal_estimator", "kind: normal_estimator"),
-        ("normal: plane_fit_normal", "kind: normal_estimator", "kind: plane_fit_normal"),
-        ("frequency: zero_crossing_frequency", "kind: frequency_extractor", "kind: zero_crossing_frequency"),
+        ("paper (normal_estimator, frequency_extractor)", vec![]),
+        // the kind, and the normal estimator's own gains (gamma_n, beta_n) left out
+        (
+            "normal: plane_fit_normal",
+            vec![
+                ("kind: normal_estimator", "kind: plane_fit_normal"),
+                (NORMAL_PARAMS, "params: {debounce: 0.8, force_tau: 0.05}"),
+            ],
+        ),
+        ("frequency: zero_crossing_frequency", vec![("kind: frequency_extractor", "kind: zero_crossing_frequency")]),
     ];
     println!("| block swapped in fig2.yaml | kappa 0.99 after (periods) | max Omega error | mean normal error in contact | path RMS alone |");
     println!("|---|---|---|---|---|");
-    for (what, from, to) in swaps {
-        let r = run(from, to);
+    for (what, swap) in swaps {
+        let r = run(&swap);
         let periods = r.t_99.map_or("never".to_string(), |t| format!("{:.1}", t / T_CIRCLE));
         println!(
             "| {what} | {periods} | {:.2} % | {:.2} deg | {:.1} mm |",

@@ -97,6 +97,9 @@ params! {
         contact_off: f64 = 1.0, "N";
         /// Time a threshold must stay crossed before the contact state changes.
         debounce: f64 = 0.01, "s";
+        /// Time constant of the low-pass on `F_c` the contact thresholds see (0: none), as
+        /// `normal_estimator`'s.
+        force_tau: f64 = 0.0, "s";
         /// Normal before the first contact (normalised; non-zero).
         n_init: [f64; 3] = [0.0, 0.0, -1.0], "1";
     }
@@ -129,6 +132,7 @@ impl BlockKind for PlaneFitNormalBlock {
             return Err(ParamError::new("contact_off", format!("must be below contact_on ({} N)", p.contact_on)));
         }
         check::non_negative("debounce", p.debounce)?;
+        check::non_negative("force_tau", p.force_tau)?;
         check::all_finite("n_init", &p.n_init)?;
         let n = Vector3::from(p.n_init);
         if n.norm() < 1e-9 {
@@ -143,6 +147,7 @@ impl BlockKind for PlaneFitNormalBlock {
             contact_on: p.contact_on,
             contact_off: p.contact_off,
             debounce: p.debounce,
+            force_tau: p.force_tau,
             n_init: n,
         });
         Ok(Self {
