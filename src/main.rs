@@ -37,6 +37,12 @@ enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Pace ticks to the wall clock; reports tick lateness (p50, p99, max) at the end.
+        #[arg(long)]
+        realtime: bool,
+        /// Serve the channels live over the Foxglove WebSocket protocol (default 127.0.0.1:8765).
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        live: Option<String>,
     },
     /// Check a diagram and print its schedule.
     Check {
@@ -72,9 +78,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, from, out, set, duration, json } => {
+        Command::Run { file, from, out, set, duration, json, realtime, live } => {
+            let serve = commands::run::Serve { realtime, live };
             commands::run::config(file.as_deref(), from.as_deref(), &set, duration)
-                .and_then(|config| commands::run::run(&config, &out, json))
+                .and_then(|config| commands::run::run(&config, &out, json, &serve))
         }
         Command::Check { file, set } => commands::check::check(&file, &set),
         Command::Graph { file } => commands::graph::graph(&file),

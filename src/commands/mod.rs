@@ -3,7 +3,9 @@
 pub mod blocks;
 pub mod check;
 pub mod graph;
+pub mod live;
 pub mod plot;
+pub mod realtime;
 pub mod run;
 
 use pa_graph_engine::diagram::{self, Override};

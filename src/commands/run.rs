@@ -24,8 +24,17 @@ pub fn config(
     }
 }
 
+/// How `run` paces and serves the simulation.
+#[derive(Clone, Debug, Default)]
+pub struct Serve {
+    /// Pace ticks to the wall clock (`--realtime`).
+    pub realtime: bool,
+    /// Serve the channels over the Foxglove WebSocket protocol on this address (`--live`).
+    pub live: Option<String>,
+}
+
 /// Runs the configuration, records it to `out/<name>.mcap` with its provenance, prints a summary.
-pub fn run(config: &Config, out: &Path, json: bool) -> Result<(), String> {
+pub fn run(config: &Config, out: &Path, json: bool, serve: &Serve) -> Result<(), String> {
     let mut d = config.load(&pa_graph_blocks::registry())?;
     let duration = config.duration;
     let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
@@ -40,13 +49,21 @@ pub fn run(config: &Config, out: &Path, json: bool) -> Result<(), String> {
         }
         sim.set_duration(s);
     }
+    let _server = match &serve.live {
+        Some(addr) => Some(super::live::serve(addr, &mut extras)?),
+        None => None,
+    };
     sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
     let bar = progress(&sim);
-    let chunk = (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64;
+    let mut pacer = serve.realtime.then(|| super::realtime::Pacer::new(1.0 / sim.diagram().rate_hz, sim.ticks_total()));
+    let chunk = if pacer.is_some() { 1 } else { (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64 };
     let start = Instant::now();
     let result = loop {
         if sim.done() {
             break Ok(());
+        }
+        if let Some(p) = &mut pacer {
+            p.wait(sim.tick_index());
         }
         if let Err(e) = sim.run_ticks(chunk) {
             break Err(e);
@@ -56,6 +73,9 @@ pub fn run(config: &Config, out: &Path, json: bool) -> Result<(), String> {
         }
     };
     let wall = start.elapsed().as_secs_f64();
+    if let Some(p) = &pacer {
+        eprintln!("{}", p.report());
+    }
     if let Some(b) = bar {
         b.finish_and_clear();
     }

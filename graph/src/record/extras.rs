@@ -34,6 +34,17 @@ pub trait Publisher: Send {
     fn publish(&mut self, tick: u64, time_ns: u64, inputs: &[&[f64]], emit: &mut dyn FnMut(usize, &[u8]));
 }
 
+/// Sees every channel and message the recording writes, on the writer thread (a live view
+/// serves them as the file is written).
+pub trait Tee: Send {
+    /// Called once per channel, signal channels then derived ones, before any message: its
+    /// topic, schema name and JSON schema. Channels are numbered in this order from 0.
+    fn channel(&mut self, topic: &str, schema_name: &str, schema: &str);
+
+    /// Called for every message: channel number, log time (ns), JSON bytes.
+    fn message(&mut self, channel: usize, log_time: u64, data: &[u8]);
+}
+
 /// A file attached to the recording (log and create time 0, so the file stays reproducible).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Attachment {
@@ -54,4 +65,6 @@ pub struct Extras {
     pub attachments: Vec<Attachment>,
     /// Derived channels.
     pub publishers: Vec<Box<dyn Publisher>>,
+    /// Observers of everything written.
+    pub tees: Vec<Box<dyn Tee>>,
 }

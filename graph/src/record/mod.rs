@@ -44,7 +44,7 @@ mod writer;
 
 pub use channel::{time_ns, ChannelSpec};
 pub use error::RecordError;
-pub use extras::{Attachment, DerivedChannel, Extras, Publisher};
+pub use extras::{Attachment, DerivedChannel, Extras, Publisher, Tee};
 pub use reader::{read, read_metadata, Recording, Series};
 pub use recorder::{Recorder, DEFAULT_QUEUE_SLOTS};
 pub use writer::META_NAME;

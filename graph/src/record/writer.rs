@@ -8,7 +8,7 @@
 
 use super::channel::{time_ns, ChannelSpec};
 use super::error::RecordError;
-use super::extras::{Extras, Publisher};
+use super::extras::{Extras, Publisher, Tee};
 use super::json;
 use super::queue::{FrameConsumer, Pop};
 use super::RecordMeta;
@@ -46,6 +46,7 @@ pub(crate) struct Sink {
     messages: u64,
     non_finite: Option<(String, u64)>,
     derived: Vec<Derived>,
+    tees: Vec<Box<dyn Tee>>,
 }
 
 /// A publisher with its channel ids, sequences and input channels.
@@ -54,6 +55,8 @@ struct Derived {
     ids: Vec<u16>,
     sequences: Vec<u32>,
     inputs: Vec<usize>,
+    /// Number of this publisher's first channel for the tees.
+    first: usize,
 }
 
 /// What the writer wrote.
@@ -109,9 +112,13 @@ impl Sink {
             };
             mcap.attach(&attachment).map_err(write_err)?;
         }
+        let mut tees = extras.tees;
         let mut channels = Vec::with_capacity(specs.len());
         for spec in specs {
             let schema = json::schema(spec.ty);
+            for t in &mut tees {
+                t.channel(&spec.topic, &json::schema_name(spec.ty), &schema);
+            }
             let schema_id =
                 mcap.add_schema(&json::schema_name(spec.ty), "jsonschema", schema.as_bytes()).map_err(write_err)?;
             let info = BTreeMap::from([
@@ -129,9 +136,13 @@ impl Sink {
             });
         }
         let mut derived = Vec::with_capacity(extras.publishers.len());
+        let mut first = specs.len();
         for publisher in extras.publishers {
             let mut ids = Vec::new();
             for c in publisher.channels() {
+                for t in &mut tees {
+                    t.channel(&c.topic, &c.schema_name, &c.schema);
+                }
                 let schema_id =
                     mcap.add_schema(&c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(write_err)?;
                 ids.push(mcap.add_channel(schema_id, &c.topic, "json", &BTreeMap::new()).map_err(write_err)?);
@@ -147,7 +158,9 @@ impl Sink {
                 };
                 inputs.push(i);
             }
-            derived.push(Derived { publisher, sequences: vec![0; ids.len()], ids, inputs });
+            let n = ids.len();
+            derived.push(Derived { publisher, sequences: vec![0; n], ids, inputs, first });
+            first += n;
         }
         Ok(Self {
             path: path.to_path_buf(),
@@ -158,6 +171,7 @@ impl Sink {
             messages: 0,
             non_finite: None,
             derived,
+            tees,
         })
     }
 
@@ -170,7 +184,7 @@ impl Sink {
     fn write_frame(&mut self, tick: u64, frame: &[f64]) -> Result<(), McapError> {
         let t = time_ns(tick, self.rate_hz);
         let mut values = frame;
-        for c in self.channels.iter_mut().filter(|c| tick.is_multiple_of(c.every)) {
+        for (i, c) in self.channels.iter_mut().enumerate().filter(|(_, c)| tick.is_multiple_of(c.every)) {
             let (v, rest) = values.split_at(c.width);
             values = rest;
             if !json::write_message(&mut self.json, c.ty, v) && self.non_finite.is_none() {
@@ -178,6 +192,9 @@ impl Sink {
             }
             let header = MessageHeader { channel_id: c.id, sequence: c.sequence, log_time: t, publish_time: t };
             self.mcap.write_to_known_channel(&header, self.json.as_bytes())?;
+            for tee in &mut self.tees {
+                tee.message(i, t, self.json.as_bytes());
+            }
             c.sequence = c.sequence.wrapping_add(1);
             self.messages += 1;
         }
@@ -200,9 +217,12 @@ impl Sink {
             let Some(inputs) = d.inputs.iter().map(|&i| slices[i]).collect::<Option<Vec<&[f64]>>>() else {
                 continue;
             };
-            let (mcap, messages) = (&mut self.mcap, &mut self.messages);
-            let (ids, sequences) = (&d.ids, &mut d.sequences);
+            let (mcap, messages, tees) = (&mut self.mcap, &mut self.messages, &mut self.tees);
+            let (ids, sequences, first) = (&d.ids, &mut d.sequences, d.first);
             d.publisher.publish(tick, t, &inputs, &mut |k, data| {
+                for tee in tees.iter_mut() {
+                    tee.message(first + k, t, data);
+                }
                 let header = MessageHeader { channel_id: ids[k], sequence: sequences[k], log_time: t, publish_time: t };
                 sequences[k] = sequences[k].wrapping_add(1);
                 *messages += 1;
