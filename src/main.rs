@@ -47,6 +47,12 @@ enum Command {
         /// Add a check, YAML as in `checks:`: '{metric: err, max: 1.0}'.
         #[arg(long = "check", value_name = "'{metric: NAME, max: X}'")]
         check: Vec<String>,
+        /// Pace ticks to the wall clock; reports tick lateness (p50, p99, max) at the end.
+        #[arg(long)]
+        realtime: bool,
+        /// Serve the channels live over the Foxglove WebSocket protocol (default 127.0.0.1:8765).
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        live: Option<String>,
     },
     /// Check a diagram and print its schedule.
     Check {
@@ -142,9 +148,10 @@ enum SweepCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { file, from, out, set, duration, json, metric, check } => {
+        Command::Run { file, from, out, set, duration, json, metric, check, realtime, live } => {
+            let serve = commands::run::Serve { realtime, live };
             match commands::run::config(file.as_deref(), from.as_deref(), &set, duration)
-                .and_then(|config| commands::run::run(&config, &out, (&metric, &check), json))
+                .and_then(|config| commands::run::run(&config, &out, (&metric, &check), json, &serve))
             {
                 Ok(false) => return ExitCode::from(pa_graph::report::CHECK_FAILED),
                 other => other.map(|_| ()),

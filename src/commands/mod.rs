@@ -3,9 +3,11 @@
 pub mod blocks;
 pub mod check;
 pub mod graph;
+pub mod live;
 pub mod plot;
 pub mod plot_topics;
 pub mod recover;
+pub mod realtime;
 pub mod run;
 pub mod sweep;
 pub mod schema;

@@ -25,10 +25,25 @@ pub fn config(
     }
 }
 
+/// How `run` paces and serves the simulation.
+#[derive(Clone, Debug, Default)]
+pub struct Serve {
+    /// Pace ticks to the wall clock (`--realtime`).
+    pub realtime: bool,
+    /// Serve the channels over the Foxglove WebSocket protocol on this address (`--live`).
+    pub live: Option<String>,
+}
+
 /// Runs the configuration with the `--metric` and `--check` options `added`, records it to
 /// `out/<name>.mcap` with its provenance, prints its metrics and checks; returns whether
 /// every check passed.
-pub fn run(config: &Config, out: &Path, added: (&[String], &[String]), json: bool) -> Result<bool, String> {
+pub fn run(
+    config: &Config,
+    out: &Path,
+    added: (&[String], &[String]),
+    json: bool,
+    serve: &Serve,
+) -> Result<bool, String> {
     let mut d = config.load(&pa_graph_blocks::registry()).map_err(|e| super::show(&e, json))?;
     super::check_plots(&config.text, &config.file, &d)?;
     for (texts, origin, section) in [(added.0, "--metric", Section::Metrics), (added.1, "--check", Section::Checks)] {
@@ -50,11 +65,16 @@ pub fn run(config: &Config, out: &Path, added: (&[String], &[String]), json: boo
         pa_graph_engine::limits::ticks(s, sim.diagram().rate_hz).map_err(|e| format!("error: --duration: {e}"))?;
         sim.set_duration(s);
     }
+    let _server = match &serve.live {
+        Some(addr) => Some(super::live::serve(addr, &mut extras)?),
+        None => None,
+    };
     sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
     let interrupt = crate::interrupt::Interrupt::install()
         .map_err(|e| format!("error: cannot install the SIGINT/SIGTERM handlers: {e}"))?;
     let bar = progress(&sim);
-    let chunk = (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64;
+    let mut pacer = serve.realtime.then(|| super::realtime::Pacer::new(1.0 / sim.diagram().rate_hz, sim.ticks_total()));
+    let chunk = if pacer.is_some() { 1 } else { (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64 };
     let start = Instant::now();
     let mut stopped_by = None;
     let result = loop {
@@ -65,6 +85,9 @@ pub fn run(config: &Config, out: &Path, added: (&[String], &[String]), json: boo
             stopped_by = Some(sig);
             break Ok(());
         }
+        if let Some(p) = &mut pacer {
+            p.wait(sim.tick_index());
+        }
         if let Err(e) = sim.run_ticks(chunk) {
             break Err(e);
         }
@@ -73,6 +96,9 @@ pub fn run(config: &Config, out: &Path, added: (&[String], &[String]), json: boo
         }
     };
     let wall = start.elapsed().as_secs_f64();
+    if let Some(p) = &pacer {
+        eprintln!("{}", p.report());
+    }
     if let Some(b) = bar {
         b.finish_and_clear();
     }
