@@ -14,8 +14,8 @@
 
 pub mod control;
 pub mod estimation;
-pub mod io;
 pub mod faults;
+pub mod io;
 pub mod learning;
 pub mod math;
 pub mod plant;

@@ -6,11 +6,11 @@ pub mod graph;
 pub mod live;
 pub mod plot;
 pub mod plot_topics;
-pub mod recover;
 pub mod realtime;
+pub mod recover;
 pub mod run;
-pub mod sweep;
 pub mod schema;
+pub mod sweep;
 
 use pa_graph_engine::diagram::{self, Override};
 use pa_graph_engine::Diagram;

@@ -48,7 +48,8 @@ pub fn run(
     super::check_plots(&config.text, &config.file, &d)?;
     for (texts, origin, section) in [(added.0, "--metric", Section::Metrics), (added.1, "--check", Section::Checks)] {
         for text in texts {
-            diagram::add_section(&mut d, &format!("{origin} {text}"), text, section).map_err(|e| super::show(&e, json))?;
+            diagram::add_section(&mut d, &format!("{origin} {text}"), text, section)
+                .map_err(|e| super::show(&e, json))?;
         }
     }
     let duration = config.duration;

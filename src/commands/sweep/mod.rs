@@ -92,11 +92,7 @@ pub fn sweep(file: &Path, o: &Options) -> Result<(), String> {
         out!("{}", table::report(&rows));
     }
     let failed = rows.iter().filter(|r| !r.pass).count();
-    errln!(
-        "{} scenarios in {wall:.1} s wall on {threads} threads; table {}.csv / .jsonl",
-        rows.len(),
-        base.display()
-    );
+    errln!("{} scenarios in {wall:.1} s wall on {threads} threads; table {}.csv / .jsonl", rows.len(), base.display());
     if failed > 0 {
         return Err(format!("{failed} of {} scenarios failed", rows.len()));
     }
