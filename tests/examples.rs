@@ -82,5 +82,9 @@ fn a_failed_check_sets_exit_status_3() {
     let out = run(&["--metric", "peak: {max: plant.yy}"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.starts_with("--metric peak: {max: plant.yy}:1:19: error[unknown-port]"), "{err}");
+    // `--json`: the error as JSON too, located in the option's text
+    let j: serde_json::Value = serde_json::from_str(&err).unwrap_or_else(|e| panic!("{e}: {err}"));
+    let e = &j["errors"][0];
+    assert_eq!(e["file"], "--metric peak: {max: plant.yy}", "{j}");
+    assert_eq!((e["line"].as_u64(), e["col"].as_u64(), e["code"].as_str()), (Some(1), Some(19), Some("unknown-port")));
 }

@@ -36,7 +36,9 @@ fn replayed_inputs_teach_the_learning_blocks_bit_for_bit() {
     let registry = pa_graph_blocks::registry();
     let wipe = std::fs::read_to_string(common::repo("diagrams/wipe.yaml")).unwrap();
     let all: Vec<&str> = INPUTS.iter().chain(&LEARNED).copied().collect();
-    let closed = load_str(&record_every_tick(&wipe, &all), "wipe.yaml", dir.path(), &registry, &[]).unwrap();
+    // the diagrams' folder: wipe.yaml's subsystem file (fig2.yaml) is there
+    let closed =
+        load_str(&record_every_tick(&wipe, &all), "wipe.yaml", &common::repo("diagrams"), &registry, &[]).unwrap();
     let original = run(closed, &dir.path().join("original.mcap"));
 
     let example = common::repo("diagrams/examples/learn_from_recording.yaml");

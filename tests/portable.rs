@@ -1,5 +1,6 @@
-//! The installed binary needs no repository: a copied diagram runs from any folder (the arm's
-//! URDF is built in), and a missing URDF file is named by its absolute path.
+//! The installed binary needs no repository: a copied diagram (with the subsystem file it
+//! uses, diagrams/fig2.yaml) runs from any folder (the arm's URDF is built in), and a missing
+//! URDF file is named by its absolute path.
 
 use std::process::Command;
 
@@ -12,8 +13,11 @@ fn a_copied_wipe_diagram_runs_from_a_foreign_folder() {
     let dir = tempfile::tempdir().unwrap();
     let wipe = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/wipe.yaml")).unwrap();
     std::fs::write(dir.path().join("wipe.yaml"), wipe).unwrap();
+    let fig2 = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/fig2.yaml")).unwrap();
+    std::fs::write(dir.path().join("fig2.yaml"), fig2).unwrap();
     let out = cli(dir.path(), &["run", "wipe.yaml", "--duration", "0.2", "--out", "runs"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // 3: the run ended but a check of the diagram failed (0.2 s do not take over)
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{}", String::from_utf8_lossy(&out.stderr));
     let rec = pa_graph_engine::record::read(&dir.path().join("runs/wipe.mcap")).unwrap();
     assert_eq!(rec.series("/robot/p").unwrap().len(), 20);
     let out = cli(dir.path(), &["blocks", "robot"]);
@@ -27,8 +31,11 @@ fn a_missing_urdf_file_is_named_by_its_absolute_path() {
     let sub = dir.path().join("diagrams");
     std::fs::create_dir(&sub).unwrap();
     let wipe = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/wipe.yaml")).unwrap();
-    let wipe = wipe.replacen("    kind: robot\n", "    kind: robot\n    params: {urdf: arms/lwr.urdf}\n", 1);
     std::fs::write(sub.join("wipe.yaml"), wipe).unwrap();
+    let fig2 = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/fig2.yaml")).unwrap();
+    assert!(fig2.contains("    kind: robot\n"));
+    let fig2 = fig2.replacen("    kind: robot\n", "    kind: robot\n    params: {urdf: arms/lwr.urdf}\n", 1);
+    std::fs::write(sub.join("fig2.yaml"), fig2).unwrap();
     let out = cli(dir.path(), &["check", "diagrams/wipe.yaml"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);

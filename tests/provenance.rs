@@ -7,7 +7,8 @@ use std::process::Command;
 
 fn cli(args: &[&str]) -> std::process::Output {
     let out = Command::new(env!("CARGO_BIN_EXE_pa-graph")).args(args).output().unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    // 3: the run ended but a check of the diagram failed (a short run does not take over)
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
     out
 }
 

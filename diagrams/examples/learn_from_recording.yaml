@@ -36,7 +36,7 @@ blocks:
   # --- estimation: the surface normal, the automation level (as in wipe.yaml) ---
   normal:
     kind: normal_estimator
-    params: {debounce: 0.8}
+    params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0, force_tau: 0.05}   # as diagrams/fig2.yaml
     inputs: {v: v.y, F_c: F_c.y, kappa: kappa.kappa}
   kappa:
     kind: automation_level

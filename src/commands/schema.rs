@@ -141,6 +141,7 @@ pub fn build(reg: &Registry) -> Value {
             "plots": {"type": "array", "description": "figures for `pa-graph plot`"},
             "metrics": {"type": "object", "description": "metrics computed during the run"},
             "checks": {"type": "array", "description": "bounds on the metrics"},
+            "foxglove": {"type": "object", "description": "Foxglove 3D scene: every, robot, surface, force"},
         },
         "additionalProperties": false,
     })

@@ -142,12 +142,16 @@ def check(path, expect_topics):
         channels, schemas = summary.channels, summary.schemas
 
     specs = {}
+    derived = set()  # added channels (Foxglove 3D...): no `port_type`, JSON of their own schema
     for cid, ch in sorted(channels.items()):
+        if "port_type" not in ch.metadata:
+            derived.add(cid)
         if not ch.topic.startswith("/"):
             problems.add(f"channel {cid}: topic {ch.topic!r} does not start with '/'")
         if ch.message_encoding != "json":
             problems.add(f"{ch.topic}: message encoding {ch.message_encoding!r}, not 'json'")
-        specs[cid] = value_spec(schemas.get(ch.schema_id), ch.topic, problems)
+        if cid not in derived:
+            specs[cid] = value_spec(schemas.get(ch.schema_id), ch.topic, problems)
 
     counts = {}
     last_time = {}
@@ -161,10 +165,16 @@ def check(path, expect_topics):
                 counts[ch.id] = counts.get(ch.id, 0) + 1
                 first = t if first is None else first
                 last = t
-                check_value(msg.data, specs.get(ch.id), where, problems)
+                if ch.id in derived:
+                    try:
+                        json.loads(msg.data)
+                    except ValueError:
+                        problems.add(f"{where}: message is not JSON")
+                else:
+                    check_value(msg.data, specs.get(ch.id), where, problems)
                 if msg.publish_time != t:
                     problems.add(f"{where}: publish time {msg.publish_time} != log time")
-                if ch.id in last_time and t <= last_time[ch.id]:
+                if ch.id in last_time and (t < last_time[ch.id] or (t == last_time[ch.id] and ch.id not in derived)):
                     problems.add(f"{where}: log time not after the previous message's {last_time[ch.id]}")
                 if t < file_time:
                     problems.add(f"{where}: log time before the previous message in the file ({file_time})")

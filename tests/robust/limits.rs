@@ -29,7 +29,9 @@ fn refused(file: &Path, extra: &[&str], needles: &[&str]) {
         for n in needles {
             assert!(err.contains(n), "{args:?}: `{n}` not in: {err}");
         }
-        assert!(err.len() < 1000, "{args:?}: {} bytes of message", err.len());
+        // a report: the message, the source line with its caret, the help (box-drawing
+        // characters are 3 bytes each); the plain message alone stays under 1000
+        assert!(err.len() < 2500, "{args:?}: {} bytes of message", err.len());
     }
     assert!(std::fs::read_dir(out_dir.path()).unwrap().next().is_none(), "run wrote a recording");
 }
@@ -42,7 +44,7 @@ fn block_parameters_beyond_the_limits_are_refused() {
         ("robot.substeps=100000", ["`substeps`", "100000", "MAX_SUBSTEPS"]),
         ("frequency.n_v=2000000000", ["`n_v`", "2000000000", "MAX_WINDOW"]),
         ("dmp.n=100000000", ["`n`", "100000000", "MAX_KERNELS"]),
-        ("dmp.n=1e8", ["`n`", "100000000", "usize"]),
+        ("dmp.n=1e8", ["`n`", "100000000", "whole number"]),
     ] {
         let mut all = vec!["error[bad-param]"];
         all.extend(needles);

@@ -26,8 +26,33 @@ pub fn render(err: &DiagramError, color: bool) -> String {
 fn read<'a>(sources: &'a mut BTreeMap<String, Option<String>>, file: &str) -> Option<&'a str> {
     sources
         .entry(file.to_string())
-        .or_insert_with(|| std::fs::read_to_string(file).ok().map(|t| t.trim_start_matches('\u{feff}').to_string()))
+        .or_insert_with(|| std::fs::read_to_string(file).ok().map(|t| cut_lines(t.trim_start_matches('\u{feff}'))))
         .as_deref()
+}
+
+/// Longest source line a snippet shows (chars); a longer one is cut (a 10 MB line would be
+/// printed whole otherwise).
+const MAX_SNIPPET_LINE: usize = 200;
+
+/// `text` with every line over [`MAX_SNIPPET_LINE`] characters cut, saying how long it was.
+fn cut_lines(text: &str) -> String {
+    if text.lines().all(|l| l.len() <= MAX_SNIPPET_LINE) {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len().min(1 << 16));
+    for line in text.split_inclusive('\n') {
+        let n = line.trim_end_matches(['\n', '\r']).chars().count();
+        if n > MAX_SNIPPET_LINE {
+            out.extend(line.chars().take(MAX_SNIPPET_LINE));
+            out.push_str(&format!("... ({n} characters)"));
+            if line.ends_with('\n') {
+                out.push('\n');
+            }
+        } else {
+            out.push_str(line);
+        }
+    }
+    out
 }
 
 /// Char range of the token at `pos` (up to whitespace or YAML punctuation), at least one char.

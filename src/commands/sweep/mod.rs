@@ -2,7 +2,8 @@
 //! run in parallel on every core (rayon), each recorded to `<out>/<scenario>.mcap`, measured
 //! online by the paper's criteria ([`probe`]), tabulated to `<out>/<name>.csv` and `.jsonl`
 //! ([`table`]); the diagram's own `metrics:`/`checks:` (the engine's, `Simulation::metrics`)
-//! join the row as `diagram.<name>`. `--shard K/N` runs every N-th scenario from the K-th (the table is then
+//! join the row as `diagram.<name>` columns (its `checks:` are the shipped experiment's, not
+//! the scenarios' criteria). `--shard K/N` runs every N-th scenario from the K-th (the table is then
 //! `<name>.shard-K-of-N`), and `pa-graph sweep merge` joins shards' tables into the whole one.
 
 pub mod probe;
@@ -143,7 +144,7 @@ fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar
     bar.inc(since);
     sim.finish().map_err(|e| format!("scenario {}: {e}", s.name))?;
     let mut row = Row::new(s, of, &probe.metrics(), error, sim.time());
-    row.add_engine(&sim.metrics(), &sim.checks());
+    row.add_engine(&sim.metrics());
     Ok(row)
 }
 

@@ -74,20 +74,12 @@ impl Row {
         }
     }
 
-    /// Adds the diagram's own declared metrics and checks (computed online by the engine) as
-    /// `diagram.<name>`; a failed check fails the row.
-    pub fn add_engine(&mut self, metrics: &[pa_graph_engine::MetricValue], checks: &[pa_graph_engine::CheckOutcome]) {
+    /// Adds the diagram's own declared metrics (computed online by the engine) as
+    /// `diagram.<name>` columns. The diagram's `checks:` are not criteria here: they are written
+    /// for the shipped experiment's script and duration, which a scenario overrides (wipe.yaml's
+    /// figure-8 checks fail every scenario without a figure-8); the sweep file's criteria judge.
+    pub fn add_engine(&mut self, metrics: &[pa_graph_engine::MetricValue]) {
         self.metrics.extend(metrics.iter().map(|m| (format!("diagram.{}", m.name), m.value)));
-        for c in checks {
-            self.checks.push(Outcome {
-                metric: format!("diagram.{}", c.metric),
-                min: c.bound.min,
-                max: c.bound.max,
-                value: c.value,
-                pass: c.pass,
-            });
-            self.pass &= c.pass;
-        }
     }
 
     /// The failed criteria as `metric = value (bound)`.
