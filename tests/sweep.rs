@@ -168,11 +168,11 @@ fn envelope_ci_subset_passes() {
 /// Names of the CI subset: one or two per class that passes (the `grab` class has none yet).
 const CI_SUBSET: [&str; 13] = [
     "rotating_surface",
-    "tilt_y_20",
-    "tilt_xy_30",
+    "tilt_x_30",
+    "door_y_circle",
     "window_x_circle",
     "figure8_3cm",
-    "circle_T5.0",
+    "circle_T4.0",
     "circle_2.0N",
     "pause_circle_10.0N_xz40",
     "turn_x2",
