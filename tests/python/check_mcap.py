@@ -142,9 +142,13 @@ def check(path, expect_topics):
         channels, schemas = summary.channels, summary.schemas
 
     specs = {}
-    derived = set()  # added channels (Foxglove 3D...): no `port_type`, JSON of their own schema
+    # the added Foxglove 3D channels (/tf, /scene, /robot_description): Foxglove's own schemas,
+    # no `port_type`; every other channel must keep the `{"value": V}` contract
+    derived = set()
     for cid, ch in sorted(channels.items()):
-        if "port_type" not in ch.metadata:
+        schema = schemas.get(ch.schema_id)
+        name = schema.name if schema is not None else ""
+        if "port_type" not in ch.metadata and (name.startswith("foxglove.") or name == "std_msgs/String"):
             derived.add(cid)
         if not ch.topic.startswith("/"):
             problems.add(f"channel {cid}: topic {ch.topic!r} does not start with '/'")
