@@ -342,23 +342,34 @@ impl BlockKind for NormalEstimatorBlock {
     }
 }
 
+/// The normal estimator role's inputs, shared by every kind that can take its place
+/// (`plane_fit_normal`).
+pub fn role_inputs() -> Vec<InputPort> {
+    vec![
+        InputPort::state("v", PortType::Vec3, "m/s", "tool tip velocity"),
+        InputPort::state("F_c", PortType::Vec3, "N", "force of the surface on the tool"),
+        InputPort::state("kappa", PortType::F64, "1", "automation level"),
+    ]
+}
+
+/// The normal estimator role's outputs, in index order: `n_c`, `R`, `R_rel`, `contact`, `n_0`.
+pub fn role_outputs() -> Vec<OutputPort> {
+    vec![
+        OutputPort::new("n_c", PortType::Vec3, "1", "inward unit normal estimate"),
+        OutputPort::new("R", PortType::Mat3, "1", "base to task rotation, third row n_c^T"),
+        OutputPort::new("R_rel", PortType::Mat3, "1", "minimal rotation taking n_0 to n_c (R_0^T R)"),
+        OutputPort::new("contact", PortType::Bool, "", "contact detected"),
+        OutputPort::new("n_0", PortType::Vec3, "1", "the normal while teaching"),
+    ]
+}
+
 impl Block for NormalEstimatorBlock {
     fn inputs(&self) -> Vec<InputPort> {
-        vec![
-            InputPort::state("v", PortType::Vec3, "m/s", "tool tip velocity"),
-            InputPort::state("F_c", PortType::Vec3, "N", "force of the surface on the tool"),
-            InputPort::state("kappa", PortType::F64, "1", "automation level"),
-        ]
+        role_inputs()
     }
 
     fn outputs(&self) -> Vec<OutputPort> {
-        vec![
-            OutputPort::new("n_c", PortType::Vec3, "1", "inward unit normal estimate"),
-            OutputPort::new("R", PortType::Mat3, "1", "base to task rotation, third row n_c^T"),
-            OutputPort::new("R_rel", PortType::Mat3, "1", "minimal rotation taking n_0 to n_c (R_0^T R)"),
-            OutputPort::new("contact", PortType::Bool, "", "contact detected"),
-            OutputPort::new("n_0", PortType::Vec3, "1", "the normal while teaching"),
-        ]
+        role_outputs()
     }
 
     fn output(&mut self, _tick: &Tick, _u: &Inputs, y: &mut Outputs) {

@@ -28,7 +28,7 @@ use super::normal_estimator::{NormalEstimator, NormalEstimatorConfig};
 use super::rotation::{min_rotation, task_frame};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use pa_graph_engine::{
-    check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
+    check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, Tick,
 };
 
 /// Pure core: a ring of recent points and their plane.
@@ -165,21 +165,11 @@ impl BlockKind for PlaneFitNormalBlock {
 
 impl Block for PlaneFitNormalBlock {
     fn inputs(&self) -> Vec<InputPort> {
-        vec![
-            InputPort::state("v", PortType::Vec3, "m/s", "tool tip velocity"),
-            InputPort::state("F_c", PortType::Vec3, "N", "force of the surface on the tool"),
-            InputPort::state("kappa", PortType::F64, "1", "automation level"),
-        ]
+        super::normal_estimator::role_inputs()
     }
 
     fn outputs(&self) -> Vec<OutputPort> {
-        vec![
-            OutputPort::new("n_c", PortType::Vec3, "1", "inward unit normal estimate"),
-            OutputPort::new("R", PortType::Mat3, "1", "base to task rotation, third row n_c^T"),
-            OutputPort::new("R_rel", PortType::Mat3, "1", "minimal rotation taking n_0 to n_c (R_0^T R)"),
-            OutputPort::new("contact", PortType::Bool, "", "contact detected"),
-            OutputPort::new("n_0", PortType::Vec3, "1", "the normal while teaching"),
-        ]
+        super::normal_estimator::role_outputs()
     }
 
     fn output(&mut self, _tick: &Tick, _u: &Inputs, y: &mut Outputs) {
