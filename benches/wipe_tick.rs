@@ -37,9 +37,10 @@ blocks:
   material: {kind: constant, params: {value: [20000, 100, 0.2, 0.01], type: vector}}
   tau: {kind: constant, params: {value: [0, 0, 0, 0, 0, 0, 0], type: vector}}
   person: {kind: constant, params: {value: [0, 0, 0], type: vec3}}
+  wrench: {kind: constant, params: {value: [0, 0, 0, 0, 0, 0], type: vec6}}
   robot:
     kind: robot
-    inputs: {tau: tau.y, F_h: person.y, T_h: person.y, normal: normal.y, point: point.y, material: material.y}
+    inputs: {tau: tau.y, F_h: person.y, T_h: person.y, normal: normal.y, point: point.y, material: material.y, disturbance: wrench.y}
 ";
     load_str(text, "robot_alone.yaml", &repo("diagrams"), &pa_graph_blocks::registry(), &[])
         .unwrap_or_else(|e| panic!("{e}"))

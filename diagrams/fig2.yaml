@@ -32,9 +32,12 @@ params:
 
 blocks:
   # --- plant: the arm with its contact and the wrist F/T sensor ---
+  disturbance:
+    kind: constant
+    params: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], type: vec6}   # no external wrench on the tool (--set disturbance.value=[...] for one)
   robot:
     kind: robot
-    inputs: {tau: controller.tau, F_h: in.F_h, T_h: in.T_h, normal: in.normal, point: in.point, material: in.material}
+    inputs: {tau: controller.tau, F_h: in.F_h, T_h: in.T_h, normal: in.normal, point: in.point, material: in.material, disturbance: disturbance.y}
   ft:
     kind: ft_sensor
     inputs: {F_contact: robot.F_contact}

@@ -23,6 +23,9 @@ blocks:
   no_hand:
     kind: constant
     params: {value: [0.0, 0.0, 0.0]}
+  no_bump:
+    kind: constant
+    params: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], type: vec6}   # no external wrench on the tool
   robot:
     kind: robot
     params:
@@ -36,6 +39,7 @@ blocks:
       normal: surface.normal
       point: surface.point
       material: surface.material
+      disturbance: no_bump.y
   ft:
     kind: ft_sensor
     params: {noise_std: 0.05, seed: 7}

@@ -9,7 +9,7 @@
 //! [`ArmSim`].
 //!
 //! # Equations
-//! `M(q) q̈ + C(q, q̇) q̇ + g(q) = τ_m - d q̇ + J_c^T F_c + J_h^T [F_h; T_h]`, where
+//! `M(q) q̈ + C(q, q̇) q̇ + g(q) = τ_m - d q̇ + J_c^T F_c + J_h^T [F_h; T_h] + J^T w`, where
 //! - `τ_m = sat(τ + g(q))`: commanded torque plus gravity compensation from the
 //!   model (as on the real robot), saturated at the URDF effort limits;
 //! - `d`: `joint_damping`;
@@ -18,7 +18,13 @@
 //!   (`material = [k, c, mu, v_eps]`, `n` the inward `normal`), through the tip
 //!   Jacobian `J_c`;
 //! - `F_h` at the handle point (`handle_offset` in the last joint's link frame),
-//!   through that point's Jacobian `J_h`.
+//!   through that point's Jacobian `J_h`;
+//! - `w = [F_d; T_d]` the `disturbance`, an external wrench on the tool (a bump, a
+//!   collision; fault injection, issue #11): `F_d` at the tool tip, `T_d` on the tool,
+//!   through the tip Jacobian `J`. It is applied as the equivalent wrench at the handle
+//!   point, `F_d` and `T_d + (p - p_h) × F_d` with the lever arm of the tick's start state,
+//!   held over the tick like the person's force. All zeros: nothing is added (bit for bit
+//!   the run without it).
 //!
 //! `M` by the composite-rigid-body algorithm, `C q̇ + g` by recursive Newton-Euler,
 //! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in fourth-order Runge-Kutta
@@ -41,6 +47,7 @@
 //! | `normal` | in | `vec3` | 1 | surface normal, pointing into the surface |
 //! | `point` | in | `vec3` | m | a point of the surface |
 //! | `material` | in | `vector[4]` | | `[stiffness N/m, damping N s/m, friction, v_eps m/s]` |
+//! | `disturbance` | in | `vec6` | N, N m | external wrench `[F; T]` on the tool, force at the tip, base frame (wire a zero `constant` when unused) |
 //! | `q` | out | `vector[n]` | rad | joint positions |
 //! | `qdot` | out | `vector[n]` | rad/s | joint velocities |
 //! | `p` | out | `vec3` | m | tool tip position |
@@ -124,6 +131,7 @@ const NORMAL: usize = 2;
 const T_H: usize = 5;
 const POINT: usize = 3;
 const MATERIAL: usize = 4;
+const DISTURBANCE: usize = 6;
 
 const Q: usize = 0;
 const QDOT: usize = 1;
@@ -144,6 +152,19 @@ impl Robot {
     /// The simulated arm (state and model).
     pub fn sim(&self) -> &ArmSim {
         &self.sim
+    }
+
+    /// The handle wrench `(F_h, T_h)` with the tool wrench `w = [F; T]` (force at the tip)
+    /// moved onto the handle point: `F_h + F`, `T_h + T + (p - p_h) × F`, the lever arm of
+    /// the state `output` last observed. A zero or non-finite `w` adds nothing.
+    fn with_disturbance(&self, w: &[f64], f_h: Vector3<f64>, t_h: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        if w.iter().all(|x| *x == 0.0) || !w.iter().all(|x| x.is_finite()) {
+            return (f_h, t_h);
+        }
+        let f = Vector3::new(w[0], w[1], w[2]);
+        let t = Vector3::new(w[3], w[4], w[5]);
+        let lever = self.obs.p - self.obs.handle_p;
+        (f_h + f, t_h + t + lever.cross(&f))
     }
 }
 
@@ -208,6 +229,12 @@ impl Block for Robot {
                 "[stiffness N/m, damping N s/m, friction, v_eps m/s]",
             ),
             InputPort::state("T_h", PortType::Vec3, "N m", "the person's torque on the last link, base frame"),
+            InputPort::state(
+                "disturbance",
+                PortType::Vec6,
+                "N, N m",
+                "external wrench [F; T] on the tool, force at the tip, base frame",
+            ),
         ]
     }
 
@@ -260,6 +287,7 @@ impl Block for Robot {
         let f_h = if f_h.iter().all(|x| x.is_finite()) { f_h } else { Vector3::zeros() };
         let t_h = u.vec3(T_H);
         let t_h = if t_h.iter().all(|x| x.is_finite()) { t_h } else { Vector3::zeros() };
+        let (f_h, t_h) = self.with_disturbance(u.slice(DISTURBANCE), f_h, t_h);
         self.sim.step(tick.dt, u.slice(TAU), &f_h, &t_h, &surface);
     }
 }
@@ -294,7 +322,15 @@ mod tests {
         let ins: Vec<(&str, bool)> = h.input_ports().iter().map(|p| (p.name.as_str(), p.feedthrough)).collect();
         assert_eq!(
             ins,
-            [("tau", false), ("F_h", false), ("normal", false), ("point", false), ("material", false), ("T_h", false)]
+            [
+                ("tau", false),
+                ("F_h", false),
+                ("normal", false),
+                ("point", false),
+                ("material", false),
+                ("T_h", false),
+                ("disturbance", false)
+            ]
         );
         let outs: Vec<String> = h.output_ports().iter().map(|p| format!("{} {}", p.name, p.ty)).collect();
         let expected = [
@@ -381,6 +417,31 @@ mod tests {
         let expected = m.clone().cholesky().unwrap().solve(&tau) * (2.0 * DT);
         assert!((&qd - &expected).norm() < 0.01 * expected.norm(), "{qd} vs {expected}");
         assert!(h.vec3("handle_v").dot(&f) > 0.0);
+    }
+
+    /// A wrench on the tool acts through the tip Jacobian: after two ticks
+    /// `q̇ ≈ 2 dt M^{-1} J^T w` (to O(dt²)), and the tip moves along the force; a zero
+    /// wrench leaves the run bit for bit as without it.
+    #[test]
+    fn disturbance_wrench_acts_at_the_tool_tip() {
+        let params = || RobotParams { joint_damping: 0.0, ..RobotParams::default() };
+        let w = [0.0, 15.0, -10.0, 0.3, 0.0, 0.2];
+        let mut h = harness(params());
+        h.output();
+        let jac = h.dmatrix("J", 6, 7);
+        h.set("disturbance", &w).run(2).output();
+        let m = h.dmatrix("M", 7, 7);
+        let expected = m.cholesky().unwrap().solve(&(jac.transpose() * DVector::from_column_slice(&w))) * (2.0 * DT);
+        let qd = h.dvector("qdot");
+        assert!((&qd - &expected).norm() < 0.01 * expected.norm(), "{qd} vs {expected}");
+        assert!(h.vec3("v").dot(&Vector3::new(0.0, 15.0, -10.0)) > 0.0);
+        // Zero: the same bits as a robot whose disturbance was never set.
+        let (mut a, mut b) = (harness(params()), harness(params()));
+        let tau = [1.0, -2.0, 0.5, 3.0, 0.0, 0.1, 0.0];
+        a.set("tau", &tau).set("disturbance", &[0.0; 6]).run(50).output();
+        b.set("tau", &tau).run(50).output();
+        assert_eq!(a.get("q"), b.get("q"));
+        assert_eq!(a.get("qdot"), b.get("qdot"));
     }
 
     #[test]
@@ -539,9 +600,10 @@ blocks:
   material: {kind: constant, params: {value: [20000, 100, 0.2, 0.01], type: vector}}
   tau: {kind: constant, params: {value: [0, 0, 0, 0, 0, 0, 0], type: vector}}
   person: {kind: constant, params: {value: [0, 0, 0], type: vec3}}
+  wrench: {kind: constant, params: {value: [0, 0, 0, 0, 0, 0], type: vec6}}
   robot:
     kind: robot
-    inputs: {tau: tau.y, F_h: person.y, T_h: person.y, normal: normal.y, point: point.y, material: material.y}
+    inputs: {tau: tau.y, F_h: person.y, T_h: person.y, normal: normal.y, point: point.y, material: material.y, disturbance: wrench.y}
 ";
         let nowhere = Path::new("/nonexistent/folder");
         let d = load_str(text, "robot_table.yaml", nowhere, &crate::registry(), &[]).unwrap_or_else(|e| panic!("{e}"));
