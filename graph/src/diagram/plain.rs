@@ -12,7 +12,9 @@ pub fn param_type(rust: &str) -> String {
     if let Some(inner) = t.strip_prefix("Vec<").and_then(|s| s.strip_suffix('>')) {
         return match inner {
             "f64" => "a list of numbers".into(),
-            "RotationEntry" => "a list of rotations ({at, axis, angle_deg} or {from, to, axis, angle_deg})".into(),
+            "ScheduleEntry" => "a list of changes ({at, ...} or {from, to, ...} with axis and angle_deg, translate, \
+                 stiffness, damping, friction or v_eps)"
+                .into(),
             other => format!("a list of {}", strip_article(&param_type(other))),
         };
     }
