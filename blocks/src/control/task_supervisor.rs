@@ -25,6 +25,15 @@
 //!   If `pause` turns true again while re-approaching, a new lift starts from the current
 //!   reference, along the same `n_h`.
 //!
+//! - **safe stop** (`mode` 3), latched until the run ends: the tool lifts off along the held
+//!   normal by `lift` with the minimum-jerk profile of the pause and stays there,
+//!   `F_ref = 0`, `hold = true` (kappa and learning frozen). Entered when
+//!   - a re-approach finds no contact within `approach_timeout` of the resume (the surface is
+//!     gone or out of reach: without it the tool pressed on downwards for ever), or
+//!   - in run mode, after contact was made once, `contact` stays false for longer than
+//!     `contact_timeout` (0: never), e.g. a dead F/T sensor or a vanished surface
+//!     (issue #11); the normal then held is the last valid one seen in contact.
+//!
 //! Transitions take effect in the tick whose inputs trigger them (all inputs are
 //! feedthrough); the state is committed in the update phase. A non-finite or zero `n_c` at the
 //! pause is replaced by the last valid one seen in run mode (initially `(0, 0, -1)`).
@@ -43,7 +52,7 @@
 //! | `v_ref` | out | `vec3` | m/s | | velocity reference |
 //! | `F_ref` | out | `vec3` | N | | force reference |
 //! | `hold` | out | `bool` | | | true while lifting, paused or re-approaching |
-//! | `mode` | out | `f64` | | | 0 run, 1 lifting/paused, 2 re-approaching |
+//! | `mode` | out | `f64` | | | 0 run, 1 lifting/paused, 2 re-approaching, 3 safe stop |
 //!
 //! # Parameters
 //! | name | default | unit | meaning |
@@ -51,6 +60,10 @@
 //! | `lift` | 0.05 | m | lift-off distance along `-n_c` (> 0) |
 //! | `speed` | 0.05 | m/s | peak lift speed (> 0) |
 //! | `approach_speed` | 0.02 | m/s | re-approach speed along `n_c` (> 0) |
+//! | `engage_time` | 1 | s | blend onto `p_d` after contact (> 0) |
+//! | `approach_force` | 0 | N | least force along the normal while re-approaching (>= 0) |
+//! | `approach_timeout` | 30 | s | a re-approach without contact for this long ends in the safe stop (> 0) |
+//! | `contact_timeout` | 0 | s | contact lost in run mode for longer than this: safe stop (0: never) |
 
 use nalgebra::Vector3;
 use pa_graph_engine::{
@@ -84,15 +97,23 @@ pub enum Mode {
         /// Start point (m).
         p2: Vector3<f64>,
     },
+    /// Safe stop (latched): lifting off (from `p0` at `t0`) and then holding still.
+    Safe {
+        /// Start time (s).
+        t0: f64,
+        /// Start point (m).
+        p0: Vector3<f64>,
+    },
 }
 
 impl Mode {
-    /// The `mode` output: 0 run, 1 lifting/paused, 2 re-approaching.
+    /// The `mode` output: 0 run, 1 lifting/paused, 2 re-approaching, 3 safe stop.
     pub fn code(&self) -> f64 {
         match self {
             Mode::Run => 0.0,
             Mode::Lift { .. } => 1.0,
             Mode::Approach { .. } | Mode::Engage { .. } => 2.0,
+            Mode::Safe { .. } => 3.0,
         }
     }
 }
@@ -144,8 +165,16 @@ pub struct TaskSupervisor {
     pub engage_time: f64,
     /// Smallest force along the held normal while re-approaching (N; 0: the learned force).
     pub approach_force: f64,
+    /// A re-approach without contact for this long ends in the safe stop (s).
+    pub approach_timeout: f64,
+    /// Contact lost in run mode for longer than this ends in the safe stop (s; 0: never).
+    pub contact_timeout: f64,
     /// Current mode.
     pub mode: Mode,
+    /// Since when contact has been lost in run mode (s), after contact was made once.
+    pub lost_since: Option<f64>,
+    /// Contact was made in run mode (the contact watchdog is armed).
+    pub armed: bool,
     /// Normal held since the pause (unit).
     pub n_held: Vector3<f64>,
     /// Last valid `n_c` seen.
@@ -170,7 +199,11 @@ impl TaskSupervisor {
             approach_speed,
             engage_time: 1.0,
             approach_force: 0.0,
+            approach_timeout: 30.0,
+            contact_timeout: 0.0,
             mode: Mode::Run,
+            lost_since: None,
+            armed: false,
             n_held: n,
             n_last: n,
         }
@@ -194,7 +227,7 @@ impl TaskSupervisor {
     /// task's reference, onto which a re-approach descends.
     fn motion(&self, m: &Mode, n: &Vector3<f64>, t: f64, p_d: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         match *m {
-            Mode::Lift { t0, p0 } => {
+            Mode::Lift { t0, p0 } | Mode::Safe { t0, p0 } => {
                 let big_t = self.lift_time();
                 let (s, ds) = quintic((t - t0) / big_t);
                 (p0 - n * (self.lift * s), -n * (self.lift * ds / big_t))
@@ -227,6 +260,13 @@ impl TaskSupervisor {
                 n = self.valid_normal(&u.n_c);
                 Mode::Lift { t0: t, p0: u.p }
             }
+            Mode::Run if self.contact_lost_too_long(t, u.contact) => {
+                n = self.n_last;
+                Mode::Safe { t0: t, p0: u.p }
+            }
+            Mode::Approach { t1, .. } if !u.contact && t - t1 > self.approach_timeout => {
+                Mode::Safe { t0: t, p0: self.motion(&self.mode, &n, t, &u.p_d).0 }
+            }
             Mode::Lift { .. } if !u.pause => Mode::Approach { t1: t, p1: self.motion(&self.mode, &n, t, &u.p_d).0 },
             Mode::Approach { .. } if u.pause => Mode::Lift { t0: t, p0: self.motion(&self.mode, &n, t, &u.p_d).0 },
             Mode::Approach { .. } if u.contact => Mode::Engage { t2: t, p2: u.p },
@@ -244,7 +284,7 @@ impl TaskSupervisor {
                 // learned force under the contact detector's threshold (a 2 N figure-8) never
                 // made contact, and the tool pressed on for 36 s (issue #9, class 1).
                 let f_ref = match mode {
-                    Mode::Lift { .. } => Vector3::zeros(),
+                    Mode::Lift { .. } | Mode::Safe { .. } => Vector3::zeros(),
                     Mode::Approach { .. } => u.f_d + n * (self.approach_force - u.f_d.dot(&n)).max(0.0),
                     _ => u.f_d,
                 };
@@ -254,13 +294,30 @@ impl TaskSupervisor {
         (refs, n)
     }
 
+    /// In run mode, after contact was made once: contact has been lost at `t` (it is off now)
+    /// for longer than `contact_timeout` (never with `contact_timeout` 0).
+    fn contact_lost_too_long(&self, t: f64, contact: bool) -> bool {
+        self.contact_timeout > 0.0 && !contact && self.lost_since.is_some_and(|t0| t - t0 > self.contact_timeout)
+    }
+
     /// Commits the transition of this tick.
     pub fn update(&mut self, t: f64, u: &SupervisorInputs) {
         let (refs, n) = self.evaluate(t, u);
         self.mode = refs.mode;
         self.n_held = n;
         if self.mode == Mode::Run {
-            self.n_last = self.valid_normal(&u.n_c);
+            if u.contact {
+                self.armed = true;
+                self.lost_since = None;
+                self.n_last = self.valid_normal(&u.n_c);
+            } else if self.armed && self.lost_since.is_none() {
+                self.lost_since = Some(t);
+            }
+            if !self.armed {
+                self.n_last = self.valid_normal(&u.n_c);
+            }
+        } else {
+            self.lost_since = None;
         }
     }
 }
@@ -280,6 +337,12 @@ params! {
         /// Smallest force along the normal while re-approaching (0: the learned force alone);
         /// above the normal estimator's `contact_on`, so a weak learned force still makes contact.
         approach_force: f64 = 0.0, "N";
+        /// A re-approach that finds no contact for this long after the resume ends in the safe
+        /// stop (mode 3: lifted off, still, no force) instead of pressing on for ever.
+        approach_timeout: f64 = 30.0, "s";
+        /// In run mode, after contact was made once, contact lost for longer than this ends in
+        /// the safe stop (0: never).
+        contact_timeout: f64 = 0.0, "s";
     }
 }
 
@@ -290,7 +353,8 @@ pub struct TaskSupervisorBlock {
 
 impl BlockKind for TaskSupervisorBlock {
     const KIND: &'static str = "task_supervisor";
-    const SUMMARY: &'static str = "pause mode: lift off along -n_c, hold, re-approach until contact";
+    const SUMMARY: &'static str =
+        "pause mode: lift off along -n_c, hold, re-approach until contact; safe stop on timeouts";
     type Params = TaskSupervisorParams;
 
     fn build(p: TaskSupervisorParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
@@ -300,6 +364,8 @@ impl BlockKind for TaskSupervisorBlock {
         let mut core = TaskSupervisor::new(p.lift, p.speed, p.approach_speed);
         core.engage_time = check::positive("engage_time", p.engage_time)?;
         core.approach_force = check::non_negative("approach_force", p.approach_force)?;
+        core.approach_timeout = check::positive("approach_timeout", p.approach_timeout)?;
+        core.contact_timeout = check::non_negative("contact_timeout", p.contact_timeout)?;
         Ok(Self { core })
     }
 }
@@ -349,7 +415,7 @@ impl Block for TaskSupervisorBlock {
             OutputPort::new("v_ref", PortType::Vec3, "m/s", "velocity reference"),
             OutputPort::new("F_ref", PortType::Vec3, "N", "force reference"),
             OutputPort::new("hold", PortType::Bool, "", "learning and kappa frozen"),
-            OutputPort::new("mode", PortType::F64, "", "0 run, 1 lifting/paused, 2 re-approaching"),
+            OutputPort::new("mode", PortType::F64, "", "0 run, 1 lifting/paused, 2 re-approaching, 3 safe stop"),
         ]
     }
 
@@ -515,6 +581,76 @@ mod tests {
         assert!((h.vec3("p_ref") - (there - n() * 0.05)).norm() < 1e-12);
     }
 
+    /// A resume whose re-approach finds no surface: after `approach_timeout` the tool lifts
+    /// off again by `lift` and stays there (mode 3, no force, learning held), whatever
+    /// `pause` and `contact` do afterwards.
+    #[test]
+    fn a_reapproach_without_contact_times_out_into_the_safe_stop() {
+        let mut h = Harness::with_params::<TaskSupervisorBlock>(
+            TaskSupervisorParams { approach_timeout: 4.0, ..Default::default() },
+            DT,
+        );
+        h.set_vec3("n_c", n()).set_vec3("p", Vector3::new(0.5, 0.0, 0.1));
+        h.set_vec3("p_d", Vector3::new(0.5, 0.0, 0.1)).set_vec3("F_d", Vector3::new(0.0, 0.0, -10.0));
+        h.set_bool("contact", true).run(10);
+        h.set_bool("pause", true).set_bool("contact", false).run(3000);
+        let t1 = h.time();
+        h.set_bool("pause", false).run(3990);
+        assert_eq!(h.f64("mode"), 2.0, "still re-approaching before 4 s");
+        let mut below = h.vec3("p_ref");
+        for _ in 0..20 {
+            below = h.vec3("p_ref");
+            h.tick();
+            if h.f64("mode") == 3.0 {
+                break;
+            }
+        }
+        assert_eq!(h.f64("mode"), 3.0, "the safe stop after 4 s without contact");
+        let waited = h.time() - DT - t1;
+        assert!((4.0..4.0 + 2.0 * DT).contains(&waited), "after {waited} s");
+        let start = h.vec3("p_ref");
+        assert!((start - below).norm() < 0.02 * DT + 1e-12, "it starts where the approach was");
+        assert_eq!(h.vec3("F_ref"), Vector3::zeros());
+        assert!(h.bool("hold"));
+        // Latched: contact and further pauses change nothing; lifted by `lift` along -n.
+        h.set_bool("contact", true).run(1000);
+        h.set_bool("pause", true).run(1000);
+        h.set_bool("pause", false).run(1000);
+        assert_eq!(h.f64("mode"), 3.0);
+        assert!((h.vec3("p_ref") - (start - n() * 0.05)).norm() < 1e-12);
+        assert_eq!(h.vec3("v_ref"), Vector3::zeros());
+        assert_eq!(h.vec3("F_ref"), Vector3::zeros());
+    }
+
+    /// With `contact_timeout`, contact lost in run mode for longer than the bound lifts off
+    /// into the safe stop along the normal last seen in contact; a shorter loss, and the time
+    /// before the first contact, do not.
+    #[test]
+    fn contact_lost_too_long_in_run_mode_ends_in_the_safe_stop() {
+        let mut h = Harness::with_params::<TaskSupervisorBlock>(
+            TaskSupervisorParams { contact_timeout: 2.0, ..Default::default() },
+            DT,
+        );
+        let p = Vector3::new(0.5, 0.0, 0.1);
+        h.set_vec3("n_c", n()).set_vec3("p", p).set_vec3("p_d", p).set_vec3("F_d", Vector3::new(0.0, 0.0, -10.0));
+        h.run(5000); // no contact yet (approach): not armed
+        assert_eq!(h.f64("mode"), 0.0);
+        h.set_bool("contact", true).run(100);
+        h.set_bool("contact", false).run(1900);
+        h.set_bool("contact", true).run(100);
+        assert_eq!(h.f64("mode"), 0.0, "a loss shorter than the bound is no fault");
+        // Lost for good; the estimate wanders off meanwhile (the held one is kept).
+        h.set_bool("contact", false).set_vec3("n_c", Vector3::new(1.0, 0.0, 0.0)).run(2001);
+        assert_eq!(h.f64("mode"), 0.0);
+        h.tick();
+        assert_eq!(h.f64("mode"), 3.0, "lost for more than 2 s");
+        assert_eq!(h.vec3("F_ref"), Vector3::zeros());
+        h.run(3000);
+        assert!((h.vec3("p_ref") - (p - n() * 0.05)).norm() < 1e-12, "{}", h.vec3("p_ref"));
+        h.set_bool("contact", true).run(10);
+        assert_eq!(h.f64("mode"), 3.0, "latched");
+    }
+
     #[test]
     fn rejects_bad_params() {
         let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
@@ -522,5 +658,7 @@ mod tests {
         assert_eq!(err(TaskSupervisorParams { lift: -0.1, ..Default::default() }), "lift");
         assert_eq!(err(TaskSupervisorParams { speed: 0.0, ..Default::default() }), "speed");
         assert_eq!(err(TaskSupervisorParams { approach_speed: f64::NAN, ..Default::default() }), "approach_speed");
+        assert_eq!(err(TaskSupervisorParams { approach_timeout: 0.0, ..Default::default() }), "approach_timeout");
+        assert_eq!(err(TaskSupervisorParams { contact_timeout: -1.0, ..Default::default() }), "contact_timeout");
     }
 }
