@@ -7,8 +7,12 @@
 //! | `y` | out | `type` | |
 //!
 //! Parameters: `n` (ticks, 1 to `limits::MAX_WINDOW`, default 1), `initial` (output of the
-//! first `n` ticks, one number or one per element, default 0), `type`/`width`.
+//! first `n` ticks, one number or one per element, default 0), `type`/`width`, `intervals`
+//! (optional `[[from, to], ...]` s: the delay is `n` ticks only while `from <= t < to`, a lag
+//! spike of a network link; outside them `y[k] = u[k - 1]`, the one tick a state input
+//! always takes; default: `n` ticks all the time).
 
+use super::intervals::Intervals;
 use crate::math::signal_type::{signal_type, Family, ScalarOrList};
 use pa_graph_engine::limits;
 use pa_graph_engine::params::check;
@@ -35,6 +39,13 @@ impl Ring {
         &self.buf[self.head * self.width..(self.head + 1) * self.width]
     }
 
+    /// The newest frame: the input of one tick ago.
+    pub fn newest(&self) -> &[f64] {
+        let frames = (self.buf.len() / self.width.max(1)).max(1);
+        let i = (self.head + frames - 1) % frames;
+        &self.buf[i * self.width..(i + 1) * self.width]
+    }
+
     /// Replaces the oldest frame by `u` (it becomes the newest).
     pub fn push(&mut self, u: &[f64]) {
         let w = self.width;
@@ -54,6 +65,8 @@ params! {
         r#type: String = "f64".into(), "";
         /// Number of elements, required with `type: vector`.
         width: Option<usize> = None, "1";
+        /// When the delay is `n` ticks (`[[from, to], ...]`); one tick outside. Unset: always `n`.
+        intervals: Option<Vec<[f64; 2]>> = None, "s";
     }
 }
 
@@ -61,6 +74,7 @@ params! {
 pub struct DelayTicks {
     ring: Ring,
     ty: PortType,
+    intervals: Intervals,
 }
 
 impl BlockKind for DelayTicks {
@@ -75,7 +89,11 @@ impl BlockKind for DelayTicks {
         let frames = limits::MAX_BLOCK_BYTES / 8 / ty.width();
         check::at_most("n", p.n, frames, "limits::MAX_BLOCK_BYTES of frames")?;
         let initial = p.initial.finite("initial", ty.width())?;
-        Ok(Self { ring: Ring::new(p.n, &initial), ty })
+        let intervals = match &p.intervals {
+            Some(pairs) => Intervals::new("intervals", pairs)?,
+            None => Intervals::always(),
+        };
+        Ok(Self { ring: Ring::new(p.n, &initial), ty, intervals })
     }
 }
 
@@ -88,8 +106,9 @@ impl Block for DelayTicks {
         vec![OutputPort::new("y", self.ty, "", "the input of n ticks ago")]
     }
 
-    fn output(&mut self, _tick: &Tick, _u: &Inputs, y: &mut Outputs) {
-        y.slice_mut(0).copy_from_slice(self.ring.oldest());
+    fn output(&mut self, tick: &Tick, _u: &Inputs, y: &mut Outputs) {
+        let frame = if self.intervals.active(tick.t) { self.ring.oldest() } else { self.ring.newest() };
+        y.slice_mut(0).copy_from_slice(frame);
     }
 
     fn update(&mut self, _tick: &Tick, u: &Inputs) {
@@ -110,8 +129,18 @@ mod tests {
         assert_eq!(got, [-1.0, -1.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
     }
 
+    /// With intervals: n ticks late inside `[0.003, 0.006)` s, one tick late outside.
+    #[test]
+    fn delays_by_n_only_during_its_intervals() {
+        let p = yaml::<DelayTicks>("{n: 3, initial: -1, intervals: [[0.003, 0.006]]}");
+        let mut h = Harness::with_params::<DelayTicks>(p, 0.001);
+        let got: Vec<f64> = (0..9).map(|k| h.set_f64("u", k as f64).tick().f64("y")).collect();
+        assert_eq!(got, [-1.0, 0.0, 1.0, 0.0, 1.0, 2.0, 5.0, 6.0, 7.0]);
+    }
+
     #[test]
     fn rejects_bad_parameters() {
+        assert_eq!(blamed::<DelayTicks>(yaml::<DelayTicks>("{intervals: [[2, 1]]}")), "intervals");
         assert_eq!(blamed::<DelayTicks>(yaml::<DelayTicks>("{n: 0}")), "n");
         assert_eq!(blamed::<DelayTicks>(yaml::<DelayTicks>("{n: 2000000000}")), "n");
         assert_eq!(blamed::<DelayTicks>(yaml::<DelayTicks>("{n: 900000, type: vector, width: 100}")), "n");
