@@ -21,7 +21,7 @@ script: a list of steps, each a mapping with `do:` (times s, lengths m, forces N
 
 /// Lists every kind, or shows one in full; `--compatible` and `--markdown` as in the module doc.
 pub fn blocks(kind: Option<&str>, compatible: Option<&str>, markdown: bool) -> Result<(), String> {
-    let reg = pa_graph_blocks::registry();
+    let reg = crate::registry();
     if markdown {
         out!("{}", self::markdown(&reg));
         return Ok(());

@@ -26,7 +26,7 @@ pub fn load(file: &Path, set: &[String]) -> Result<Diagram, String> {
 pub fn load_as(file: &Path, set: &[String], json: bool) -> Result<Diagram, String> {
     let show = |e: diagram::DiagramError| show(&e, json);
     let overrides = set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>().map_err(show)?;
-    let d = diagram::load_file(file, &pa_graph_blocks::registry(), &overrides).map_err(show)?;
+    let d = diagram::load_file(file, crate::registry(), &overrides).map_err(show)?;
     let text = std::fs::read_to_string(file).map_err(|e| format!("error: cannot read {}: {e}", file.display()))?;
     check_plots(&text, &file.display().to_string(), &d)?;
     Ok(d)

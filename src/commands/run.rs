@@ -44,7 +44,7 @@ pub fn run(
     json: bool,
     serve: &Serve,
 ) -> Result<bool, String> {
-    let mut d = config.load(&pa_graph_blocks::registry()).map_err(|e| super::show(&e, json))?;
+    let mut d = config.load(crate::registry()).map_err(|e| super::show(&e, json))?;
     super::check_plots(&config.text, &config.file, &d)?;
     for (texts, origin, section) in [(added.0, "--metric", Section::Metrics), (added.1, "--check", Section::Checks)] {
         for text in texts {

@@ -9,7 +9,7 @@ use serde_json::{json, Map, Value};
 
 /// Prints the schema.
 pub fn schema() -> Result<(), String> {
-    let s = build(&pa_graph_blocks::registry());
+    let s = build(crate::registry());
     outln!("{}", serde_json::to_string_pretty(&s).map_err(|e| e.to_string())?);
     Ok(())
 }
