@@ -23,12 +23,12 @@ script: a list of steps, each a mapping with `do:` (times s, lengths m, forces N
 pub fn blocks(kind: Option<&str>, compatible: Option<&str>, markdown: bool) -> Result<(), String> {
     let reg = crate::registry();
     if markdown {
-        out!("{}", self::markdown(&reg));
+        out!("{}", self::markdown(reg));
         return Ok(());
     }
     if let Some(k) = compatible {
-        let Some(e) = reg.get(k) else { return Err(unknown(&reg, k)) };
-        let list = compatible_kinds(&reg, e);
+        let Some(e) = reg.get(k) else { return Err(unknown(reg, k)) };
+        let list = compatible_kinds(reg, e);
         if list.is_empty() {
             outln!("no other kind has the ports of `{k}` (its inputs a subset of `{k}`'s, its outputs a superset)");
         }
@@ -51,7 +51,7 @@ pub fn blocks(kind: Option<&str>, compatible: Option<&str>, markdown: bool) -> R
                 out!("{}", describe(e));
                 Ok(())
             }
-            None => Err(unknown(&reg, k)),
+            None => Err(unknown(reg, k)),
         },
     }
 }
