@@ -3,6 +3,7 @@
 
 pub mod energy_tank;
 pub mod hybrid;
+pub mod impedance;
 pub mod momentum_observer;
 pub mod task_supervisor;
 
@@ -11,6 +12,7 @@ use pa_graph_engine::Registry;
 /// Registers the control blocks.
 pub fn register(r: &mut Registry) {
     r.add::<hybrid::HybridController>();
+    r.add::<impedance::ImpedanceController>();
     r.add::<energy_tank::EnergyTank>();
     r.add::<momentum_observer::MomentumObserverBlock>();
     r.add::<task_supervisor::TaskSupervisorBlock>();
