@@ -4,6 +4,7 @@
 pub mod dynamics;
 pub mod ft_sensor;
 pub mod operator;
+pub mod point_mass;
 pub mod robot;
 pub mod surface;
 pub mod urdf_source;
@@ -13,6 +14,7 @@ use pa_graph_engine::Registry;
 /// Registers the plant blocks.
 pub fn register(r: &mut Registry) {
     r.add::<robot::Robot>();
+    r.add::<point_mass::PointMass>();
     r.add::<surface::SurfaceBlock>();
     r.add::<ft_sensor::FtSensorBlock>();
     r.add::<operator::OperatorBlock>();
