@@ -1,10 +1,14 @@
-//! Cholesky factor and solves of the joint-space mass matrix `M = L L^T`, in place
+//! Cholesky factor and solves of a symmetric positive definite matrix `M = L L^T`
+//! (the joint-space mass matrix here and in the controller's task inertia), in place
 //! on column-major slices, without allocating.
 //!
-//! The loops take the size at run time but are inlined into [`factor_solve`], which
-//! calls them with the literal 7 for a 7-joint arm: the compiler then unrolls them as
-//! it would a fixed-size matrix (121 ns instead of 197 ns for nalgebra's dynamic
-//! `Cholesky` + solve on the project's machine; `benches/dynamics.rs`).
+//! One body per operation, taking the size at run time and inlined into a
+//! const-generic instance per fixed size ([`fixed`]): the public functions dispatch
+//! the sizes of the project's arms (6 and 7 joints) to it, where the compiler unrolls
+//! the loops as it would a fixed-size matrix (121 ns instead of 197 ns for nalgebra's
+//! dynamic `Cholesky` + solve at 7 joints on the project's machine;
+//! `benches/dynamics.rs`), and any other size to the same body with the size as a
+//! variable. Every size computes the same operations in the same order (bit-identical).
 
 /// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower
 /// triangle, `m = L L^T`. Returns false if `m` is not numerically positive definite.
@@ -55,33 +59,81 @@ fn backward_n(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
-#[inline(always)]
-fn factor_solve_n(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
-    if !factor_n(m, n) {
-        return false;
+/// The operations at the compile-time size `N` (unrolled by the compiler).
+pub mod fixed {
+    use super::{backward_n, factor_n, forward_n};
+
+    /// [`super::factor`] for `N x N`.
+    pub fn factor<const N: usize>(m: &mut [f64]) -> bool {
+        factor_n(m, N)
     }
-    forward_n(m, n, b);
-    backward_n(m, n, b);
-    true
+
+    /// [`super::forward`] for `N x N`.
+    pub fn forward<const N: usize>(l: &[f64], b: &mut [f64]) {
+        forward_n(l, N, b)
+    }
+
+    /// [`super::solve`] for `N x N`.
+    pub fn solve<const N: usize>(l: &[f64], b: &mut [f64]) {
+        forward_n(l, N, b);
+        backward_n(l, N, b);
+    }
+
+    /// [`super::factor_solve`] for `N x N`.
+    pub fn factor_solve<const N: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
+        if !factor_n(m, N) {
+            return false;
+        }
+        forward_n(m, N, b);
+        backward_n(m, N, b);
+        true
+    }
+}
+
+/// Factors the symmetric `n x n` matrix `m` (column-major, lower triangle read) into
+/// its lower triangle, `m = L L^T` (the upper triangle is left as it was). Returns
+/// false (and leaves `m` partly factored) if `m` is not numerically positive definite.
+pub fn factor(m: &mut [f64], n: usize) -> bool {
+    match n {
+        6 => fixed::factor::<6>(m),
+        7 => fixed::factor::<7>(m),
+        _ => factor_n(m, n),
+    }
+}
+
+/// Solves `L y = b` in place with a factor from [`factor`] or [`factor_solve`].
+pub fn forward(l: &[f64], n: usize, b: &mut [f64]) {
+    match n {
+        6 => fixed::forward::<6>(l, b),
+        7 => fixed::forward::<7>(l, b),
+        _ => forward_n(l, n, b),
+    }
+}
+
+/// Solves `L L^T x = b` in place with a factor from [`factor`] or [`factor_solve`].
+pub fn solve(l: &[f64], n: usize, b: &mut [f64]) {
+    match n {
+        6 => fixed::solve::<6>(l, b),
+        7 => fixed::solve::<7>(l, b),
+        _ => {
+            forward_n(l, n, b);
+            backward_n(l, n, b);
+        }
+    }
 }
 
 /// Factors `m` (`n x n`, column-major, overwritten by `L` in its lower triangle) and
 /// solves `M x = b` in place. Returns false (and leaves `b` partly solved) if `m` is
 /// not numerically positive definite.
 pub fn factor_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
-    if n == 7 {
-        factor_solve_n(m, 7, b)
-    } else {
-        factor_solve_n(m, n, b)
-    }
-}
-
-/// Solves `L y = b` in place with the factor left by [`factor_solve`].
-pub fn forward(l: &[f64], n: usize, b: &mut [f64]) {
-    if n == 7 {
-        forward_n(l, 7, b)
-    } else {
-        forward_n(l, n, b)
+    match n {
+        6 => fixed::factor_solve::<6>(m, b),
+        7 => fixed::factor_solve::<7>(m, b),
+        _ => factor_n(m, n) && {
+            forward_n(m, n, b);
+            backward_n(m, n, b);
+            true
+        },
     }
 }
 
@@ -97,7 +149,7 @@ mod tests {
 
     #[test]
     fn solves_like_nalgebra_for_7_and_other_sizes() {
-        for n in [1, 3, 7, 9] {
+        for n in [1, 3, 6, 7, 9] {
             let m = spd(n);
             let b = DVector::from_fn(n, |i, _| i as f64 - 2.5);
             let reference = m.clone().cholesky().unwrap().solve(&b);
@@ -110,6 +162,27 @@ mod tests {
             let mut y = b.clone();
             forward(f.as_slice(), n, y.as_mut_slice());
             assert!((&l * &y - &b).norm() < 1e-12 * b.norm());
+            // factor() then solve() is factor_solve(), bit for bit.
+            let (mut g, mut z) = (m.clone(), b.clone());
+            assert!(factor(g.as_mut_slice(), n));
+            solve(g.as_slice(), n, z.as_mut_slice());
+            assert_eq!((g, z), (f, x));
+        }
+    }
+
+    #[test]
+    fn fixed_sizes_are_bit_identical_to_the_run_time_size() {
+        for n in [6, 7] {
+            let m = spd(n);
+            let b = DVector::from_fn(n, |i, _| 1.0 / (i as f64 + 0.7));
+            let (mut f, mut x) = (m.clone(), b.clone());
+            assert!(factor_solve(f.as_mut_slice(), n, x.as_mut_slice()));
+            let (mut g, mut y) = (m.clone(), b.clone());
+            let n_var = std::hint::black_box(n);
+            assert!(factor_n(g.as_mut_slice(), n_var));
+            forward_n(g.as_slice(), n_var, y.as_mut_slice());
+            backward_n(g.as_slice(), n_var, y.as_mut_slice());
+            assert_eq!((f, x), (g, y), "n = {n}");
         }
     }
 

@@ -7,7 +7,7 @@
 //! - [`crba`]: composite-rigid-body mass matrix `M`;
 //! - [`coriolis`]: `C(q, q̇)^T q̇` for the momentum observer;
 //! - [`contact`]: penalty contact of the tool tip with a plane;
-//! - [`cholesky`]: in-place Cholesky factor and solves of `M` (unrolled for 7 joints);
+//! - [`cholesky`]: in-place Cholesky factor and solves of `M` (unrolled for 6 and 7 joints; also the controller's);
 //! - [`step_size`]: how many RK4 sub-steps the contact's stiffness needs;
 //! - [`integrate`]: the adaptively sub-stepped RK4 integrator with limits and contact ([`ArmSim`]);
 //! - [`ik`]: damped-least-squares inverse kinematics of the tip (set-up only).
