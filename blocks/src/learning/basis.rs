@@ -66,6 +66,14 @@
 
 use std::f64::consts::TAU;
 
+/// A kernel whose exponent `h (cos(Phi - c_j) - 1)` lies more than this below the
+/// largest kernel's is taken as exactly 0: it is below `exp(-50) = 2e-22` of the
+/// largest, and the largest is at least `exp(-h (1 - cos(pi / N)))` (0.19 at the
+/// defaults), so it changes neither sum of eqs. (10)/(16) nor an RLS step (12)-(13)
+/// beyond rounding. At the defaults (`N = 30`, `h = 300`) 5 or 6 of the 30 kernels
+/// are left to evaluate (the `exp` calls were 0.5 us of the wipe diagram's tick).
+pub const NEGLIGIBLE: f64 = 50.0;
+
 /// The periodic basis `Psi_j(Phi) = exp(h (cos(Phi - c_j) - 1))` with `N` evenly
 /// spaced centres `c_j = 2 pi (j - 1) / N`.
 ///
@@ -107,12 +115,19 @@ impl PeriodicBasis {
         &self.centers
     }
 
-    /// Writes `Psi_j(phi)` for every kernel into `psi` (length `N`).
+    /// Writes `Psi_j(phi)` for every kernel into `psi` (length `N`). A kernel below
+    /// `exp(-NEGLIGIBLE)` times the largest one is written as 0 without calling `exp`
+    /// (see [`NEGLIGIBLE`]).
     pub fn eval(&self, phi: f64, psi: &mut [f64]) {
         let (sin, cos) = phi.sin_cos();
+        let mut top = f64::NEG_INFINITY;
         for (p, (cos_c, sin_c)) in psi.iter_mut().zip(&self.trig) {
             let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
-            *p = (self.h * (cos_diff - 1.0)).exp();
+            *p = self.h * (cos_diff - 1.0);
+            top = top.max(*p);
+        }
+        for p in psi.iter_mut() {
+            *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
         }
     }
 }
@@ -266,7 +281,12 @@ mod tests {
             b.eval(phi, &mut psi);
             for (p, c) in psi.iter().zip(b.centers()) {
                 let direct = (150.0 * ((phi - c).cos() - 1.0)).exp();
-                assert!((p - direct).abs() <= 1e-12 * direct.max(1e-300) + 1e-300, "{phi} {c}: {p} vs {direct}");
+                if *p == 0.0 {
+                    // Only a negligible kernel is cut (the largest one is at most 1).
+                    assert!(direct <= (-NEGLIGIBLE).exp() * (1.0 + 1e-9), "{phi} {c}: {direct} cut");
+                } else {
+                    assert!((p - direct).abs() <= 1e-12 * direct, "{phi} {c}: {p} vs {direct}");
+                }
             }
             assert_eq!(cached.eval(phi), &psi[..]);
             assert_eq!(cached.eval(phi), &psi[..]);

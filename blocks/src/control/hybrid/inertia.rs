@@ -14,79 +14,24 @@
 //! `Λ = K^{1/2} U diag(1/g) U^T K^{1/2}` and
 //! `D_d = 2 ζ sqrt(κ) K^{1/2} U diag(g^{-1/2}) U^T K^{1/2}`. So one symmetric
 //! eigen-decomposition of `G` gives both, where the direct formula needs two (of `A`,
-//! then of `Λ^{-1/2} K Λ^{-1/2}`). A stiffness with a zero entry falls back to that
-//! direct formula.
+//! then of `Λ^{-1/2} K Λ^{-1/2}`). That decomposition is warm-started from the last
+//! tick's eigenvectors ([`warm_eigen`]). A stiffness with a zero entry falls back to
+//! the direct formula (nalgebra's `SymmetricEigen`, not warm-started).
 //!
 //! Near a singularity `A` (and `G`) loses rank: the eigenvalues are floored at
 //! `EIG_FLOOR` times the largest, so `Λ` stays finite (large in the singular
 //! direction, where `J^T` maps almost nothing to the joints anyway).
 
 use super::gains::damping;
+use crate::plant::dynamics::cholesky;
 use nalgebra::{Matrix6, Vector6};
+
+pub mod warm_eigen;
+
+use warm_eigen::WarmEigen;
 
 /// Relative floor of the eigenvalues of `J M^{-1} J^T` before inversion.
 pub const EIG_FLOOR: f64 = 1e-8;
-
-/// In-place Cholesky factor `M = L L^T` of the symmetric `n x n` matrix `m`
-/// (column-major, lower triangle read) into the lower triangle of `l`.
-/// Returns false if `m` is not numerically positive definite.
-pub fn cholesky(m: &[f64], l: &mut [f64], n: usize) -> bool {
-    if n == 7 {
-        cholesky_n(m, l, 7)
-    } else {
-        cholesky_n(m, l, n)
-    }
-}
-
-#[inline(always)]
-fn cholesky_n(m: &[f64], l: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = m[j + n * j];
-        for k in 0..j {
-            d -= l[j + n * k] * l[j + n * k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let djj = d.sqrt();
-        l[j + n * j] = djj;
-        for i in j + 1..n {
-            let mut s = m[i + n * j];
-            for k in 0..j {
-                s -= l[i + n * k] * l[j + n * k];
-            }
-            l[i + n * j] = s / djj;
-        }
-    }
-    true
-}
-
-/// Solves `L L^T y = b` in place (`b` becomes `y`), `l` from [`cholesky`].
-pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    if n == 7 {
-        cholesky_solve_n(l, 7, b)
-    } else {
-        cholesky_solve_n(l, n, b)
-    }
-}
-
-#[inline(always)]
-fn cholesky_solve_n(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i + n * k] * b[k];
-        }
-        b[i] = s / l[i + n * i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k + n * i] * b[k];
-        }
-        b[i] = s / l[i + n * i];
-    }
-}
 
 /// `Λ`, the unit critical damping and the factor of `M` for one configuration.
 #[derive(Clone, Debug)]
@@ -102,6 +47,8 @@ pub struct TaskInertia {
     pub d_unit: Matrix6<f64>,
     /// False when `M` was not positive definite and its diagonal was used.
     pub m_ok: bool,
+    /// The decomposition of `G`, kept as the next tick's warm start.
+    eigen: WarmEigen,
 }
 
 impl TaskInertia {
@@ -114,6 +61,7 @@ impl TaskInertia {
             lambda: Matrix6::zeros(),
             d_unit: Matrix6::zeros(),
             m_ok: true,
+            eigen: WarmEigen::default(),
         }
     }
 
@@ -123,7 +71,8 @@ impl TaskInertia {
     /// (entries <= 0 replaced by 1) is used instead.
     pub fn update(&mut self, j: &[f64], m: &[f64], k: &Vector6<f64>) {
         let n = self.n;
-        self.m_ok = cholesky(m, &mut self.l, n);
+        self.l.copy_from_slice(&m[..n * n]);
+        self.m_ok = cholesky::factor(&mut self.l, n);
         if !self.m_ok {
             self.l.fill(0.0);
             for i in 0..n {
@@ -137,7 +86,7 @@ impl TaskInertia {
             for (kk, x) in col.iter_mut().enumerate() {
                 *x = j[c + 6 * kk];
             }
-            cholesky_solve(&self.l, n, col);
+            cholesky::solve(&self.l, n, col);
         }
         // A = J M^{-1} J^T (symmetrised).
         let mut a = Matrix6::zeros();
@@ -160,10 +109,13 @@ impl TaskInertia {
             // G = K^{1/2} A K^{1/2}: one decomposition for Λ and Λ # K.
             let ks = k.map(f64::sqrt);
             let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
-            let Some((inv, v)) = floored_inverse_eigen(&g) else {
+            self.eigen.decompose(&g);
+            let Some(inv) = floored_inverse(&self.eigen.values) else {
+                self.eigen = WarmEigen::default();
                 self.clear();
                 return;
             };
+            let v = &self.eigen.vectors;
             let vs = Matrix6::from_fn(|r, c| ks[r] * v[(r, c)]); // K^{1/2} U
             self.lambda = vs * Matrix6::from_diagonal(&inv) * vs.transpose();
             self.d_unit = vs * Matrix6::from_diagonal(&inv.map(f64::sqrt)) * vs.transpose();
@@ -194,7 +146,7 @@ impl TaskInertia {
 
     /// Solves `M y = b` in place with the last factor.
     pub fn solve_m(&self, b: &mut [f64]) {
-        cholesky_solve(&self.l, self.n, b);
+        cholesky::solve(&self.l, self.n, b);
     }
 }
 
@@ -202,12 +154,18 @@ impl TaskInertia {
 /// the largest, and its eigenvectors; `None` if `a` has no positive eigenvalue.
 fn floored_inverse_eigen(a: &Matrix6<f64>) -> Option<(Vector6<f64>, Matrix6<f64>)> {
     let eig = a.symmetric_eigen();
-    let a_max = eig.eigenvalues.max();
+    Some((floored_inverse(&eig.eigenvalues)?, eig.eigenvectors))
+}
+
+/// The inverses of the eigenvalues `values`, floored at `EIG_FLOOR` times the
+/// largest; `None` if none is positive.
+fn floored_inverse(values: &Vector6<f64>) -> Option<Vector6<f64>> {
+    let a_max = values.max();
     if a_max.is_nan() || a_max <= 0.0 {
         return None; // J = 0: no task space, no inertia to damp.
     }
     let floor = a_max * EIG_FLOOR;
-    Some((Vector6::from_fn(|i, _| 1.0 / eig.eigenvalues[i].max(floor)), eig.eigenvectors))
+    Some(values.map(|x| 1.0 / x.max(floor)))
 }
 
 #[cfg(test)]
@@ -225,10 +183,10 @@ mod tests {
         let n = 7;
         let m = spd(n);
         let b = DVector::from_fn(n, |i, _| i as f64 - 2.5);
-        let mut l = vec![0.0; n * n];
-        assert!(cholesky(m.as_slice(), &mut l, n));
+        let mut l = m.as_slice().to_vec();
+        assert!(cholesky::factor(&mut l, n));
         let mut y = b.as_slice().to_vec();
-        cholesky_solve(&l, n, &mut y);
+        cholesky::solve(&l, n, &mut y);
         let reference = m.clone().lu().solve(&b).unwrap();
         assert!((DVector::from_vec(y) - reference).norm() < 1e-10);
     }
@@ -268,6 +226,53 @@ mod tests {
         // The square root of the (numerically) zero eigenvalues of Λ^{-1/2} K Λ^{-1/2}
         // amplifies rounding to ~1e-7 of the result in both computations.
         check_against_the_direct_formulas(Vector6::new(2500.0, 2500.0, 2500.0, 0.0, 0.0, 0.0), 1e-6);
+    }
+
+    /// Side by side (thread CPU time is not needed: the two run interleaved): the warm
+    /// decomposition against nalgebra's along an arm motion. Prints only; speed is a
+    /// benchmark matter, `--ignored --nocapture` to see it.
+    #[test]
+    #[ignore = "timing print: run with --release --ignored --nocapture"]
+    fn warm_eigen_timing_along_a_motion() {
+        use crate::plant::dynamics::{crba::crba, spatial::SpatialInertia, Chain, Kinematics};
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/kuka_lwr4plus.urdf");
+        let c = Chain::from_urdf_file(&path, "base_link", "tool_tip").unwrap();
+        let mut kin = Kinematics::new(&c);
+        let (mut m, mut jac) = (DMatrix::zeros(7, 7), DMatrix::zeros(6, 7));
+        let mut comp = vec![SpatialInertia::zero(); 7];
+        let k = Vector6::new(2000.0, 2000.0, 2000.0, 100.0, 100.0, 100.0);
+        let mut ti = TaskInertia::new(7);
+        let (mut t_warm, mut t_ref, mut sweeps, mut worst) = (0.0, 0.0, 0usize, 0.0f64);
+        let steps = 20_000;
+        for s in 0..steps {
+            let t = s as f64 * 1e-3;
+            let q = DVector::from_fn(7, |i, _| {
+                0.3 * (t * (0.5 + 0.1 * i as f64)).sin() + [0.0, -0.46, 0.0, 1.42, 0.0, -1.26, 0.0][i]
+            });
+            kin.update(&c, &q);
+            crba(&kin, &mut comp, &mut m);
+            kin.jacobian(&kin.tip(&c).pos, &mut jac);
+            let t0 = std::time::Instant::now();
+            ti.update(jac.as_slice(), m.as_slice(), &k);
+            t_warm += t0.elapsed().as_secs_f64();
+            sweeps += ti.eigen.sweeps;
+            let a = &jac * m.clone().try_inverse().unwrap() * jac.transpose();
+            let ks = k.map(f64::sqrt);
+            let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
+            let t0 = std::time::Instant::now();
+            let e = std::hint::black_box(g).symmetric_eigen();
+            t_ref += t0.elapsed().as_secs_f64();
+            let vs = Matrix6::from_fn(|r, c| ks[r] * e.eigenvectors[(r, c)]);
+            let lam = vs * Matrix6::from_diagonal(&e.eigenvalues.map(|x| 1.0 / x)) * vs.transpose();
+            worst = worst.max((lam - ti.lambda).amax() / lam.amax());
+        }
+        println!(
+            "TaskInertia::update {:.0} ns (mean sweeps {:.2}), nalgebra SymmetricEigen alone {:.0} ns; max rel. diff of Λ {worst:.1e}",
+            t_warm / steps as f64 * 1e9,
+            sweeps as f64 / steps as f64,
+            t_ref / steps as f64 * 1e9
+        );
+        assert!(worst < 1e-10);
     }
 
     #[test]

@@ -129,11 +129,13 @@ pub fn factor_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     match n {
         6 => fixed::factor_solve::<6>(m, b),
         7 => fixed::factor_solve::<7>(m, b),
-        _ => factor_n(m, n) && {
-            forward_n(m, n, b);
-            backward_n(m, n, b);
-            true
-        },
+        _ => {
+            factor_n(m, n) && {
+                forward_n(m, n, b);
+                backward_n(m, n, b);
+                true
+            }
+        }
     }
 }
 
