@@ -42,7 +42,10 @@ blocks:
   # --- estimation: F_h, the surface normal, the automation level ---
   observer:
     kind: momentum_observer
-    params: {friction: 0.5}           # the robot's joint_damping, known to the model
+    # friction: the robot's joint_damping, known to the model. gain K_O = 200 /s instead of the
+    # block's 50: F_h follows the person's tremor (8 Hz) and F_c's noise is filtered alike
+    # (README: deviations, F_h error with noise and tremor).
+    params: {friction: 0.5, gain: 200.0}
     inputs: {tau: robot.tau_applied, qdot: robot.qdot, M: robot.M, ctqd: robot.ctqd, J: robot.J, F_c: ft.F_c}
   normal:
     kind: normal_estimator
@@ -86,6 +89,8 @@ blocks:
     inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
   controller:
     kind: hybrid_controller
+    # the robot's joint_damping, kept from pressing on the surface (README: deviations)
+    params: {joint_friction: 0.5}
     inputs:
       kappa: kappa.kappa
       p_ref: supervisor.p_ref

@@ -28,7 +28,15 @@
 //!
 //! **Force mapping.** `F_rob = (J^T)^+ r` with the damped pseudo-inverse
 //! `(J^T)^+ = (J J^T + lambda^2 I_6)^{-1} J` (lambda = `damping`), computed with the Jacobian
-//! of the current tick; `F_h = F_rob[0..3] - F_c`.
+//! of the current tick; `F_h = F_rob[0..3] - F̄_c`.
+//!
+//! **Matched filtering of `F_c`.** `F_rob` is `tau_ext` (the contact force and the person's)
+//! low-passed by the observer, `r' = K_O (tau_ext - r)`; subtracting the raw sensor reading
+//! would leave in `F_h` the sensor's noise and the part of the contact force `F_rob` has not
+//! yet followed (the normal force's ripple at the DMP kernels' rate, about 10 Hz). `F̄_c` is
+//! `F_c` through the same first-order low-pass (`F̄_c,k = e^{-K_O dt} F̄_c,k-1 + (1 - e^{-K_O dt})
+//! F_c,k`, in the update, like `r`), so `F_h` is the person's force through one filter (README:
+//! deviations, with the measurement).
 //!
 //! # Ports
 //! | port | dir | type | unit | feedthrough | meaning |
@@ -41,7 +49,7 @@
 //! | `F_c` | in | `vec3` | N | yes | measured contact force on the tool |
 //! | `tau_ext` | out | `vector[n]` | N m | | `r`, the external torque estimate |
 //! | `F_rob` | out | `vec6` | N, N m | | `(J^T)^+ r`, external wrench at the tip |
-//! | `F_h` | out | `vec3` | N | | `F_rob[0..3] - F_c`, the operator's force |
+//! | `F_h` | out | `vec3` | N | | `F_rob[0..3] - F̄_c`, the operator's force |
 //!
 //! # Parameters
 //! | name | default | unit | meaning |
@@ -163,6 +171,8 @@ pub struct MomentumObserverBlock {
     core: MomentumObserver,
     n: usize,
     damping: f64,
+    /// `F̄_c`: `F_c` through the observer's low-pass (N); `None` before the first update.
+    f_c_lp: Option<Vector3<f64>>,
 }
 
 impl BlockKind for MomentumObserverBlock {
@@ -176,7 +186,7 @@ impl BlockKind for MomentumObserverBlock {
         check::positive("damping", p.damping)?;
         let mut core = MomentumObserver::new(p.joints, p.gain);
         core.friction = check::non_negative("friction", p.friction)?;
-        Ok(Self { core, n: p.joints, damping: p.damping })
+        Ok(Self { core, n: p.joints, damping: p.damping, f_c_lp: None })
     }
 }
 
@@ -217,13 +227,21 @@ impl Block for MomentumObserverBlock {
         y.set_slice(TAU_EXT, r);
         let w = wrench_from_torques(&u.dmatrix(J, 6, self.n), r, self.damping);
         y.set_vec6(F_ROB, &w);
-        let f_h: Vector3<f64> = w.fixed_rows::<3>(0).into_owned() - u.vec3(F_C);
+        // Before the first update r = 0 and F̄_c = 0: the first estimate is 0.
+        let f_h: Vector3<f64> = w.fixed_rows::<3>(0).into_owned() - self.f_c_lp.unwrap_or_else(Vector3::zeros);
         y.set_vec3(F_H, &f_h);
     }
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
         let n = self.n;
         self.core.update(tick.dt, u.slice(TAU), u.slice(QDOT), &u.dmatrix(M, n, n), u.slice(CTQD));
+        // As r: 0 at the first update, then the same first-order step.
+        let a = (-self.core.gain * tick.dt).exp();
+        let f_c = u.vec3(F_C);
+        self.f_c_lp = Some(match self.f_c_lp {
+            Some(prev) => prev * a + f_c * (1.0 - a),
+            None => Vector3::zeros(),
+        });
     }
 }
 

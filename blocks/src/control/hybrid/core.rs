@@ -33,12 +33,35 @@
 //! (both are 0 at the first tick). `P_diss` can then be slightly negative when
 //! a held damper gave energy back over a tick; the tank charges that in full.
 //!
-//! **Force integral.** `İ = (I - P) F_e` with `P = R^T S R`: the normal part
-//! is integrated, so `(I - P) I = ∫(I - P) F_e` is eq. (20)'s term for a fixed
-//! normal and does not leak tangential (friction) errors when `n_c` turns.
-//! Anti-windup: frozen while `κ = 0` or out of contact (`|F_c| <
-//! contact_force`), and clamped to `|K_I I| <= integral_max`.
-
+//! **Force integral.** `İ = κ (I - P) F_e - (1 - κ) I / τ_I` with `P = R^T S R`: the
+//! normal part is integrated, so `(I - P) I = ∫(I - P) F_e` is eq. (20)'s term for a fixed
+//! normal at `κ = 1` and does not leak tangential (friction) errors when `n_c` turns.
+//! Anti-windup: while the person guides (`κ < 1`) the force error is theirs as much as the
+//! robot's, so it is integrated with weight `κ` and the integral forgets with the rate
+//! `(1 - κ) / τ_I` (`integral_leak`): a demonstration (κ near 0) empties it, so the first
+//! autonomous period does not start from what the person's pressing wound up. Frozen out
+//! of contact (`|F̄_c| < contact_force`) and clamped to `|K_I I| <= integral_max`.
+//!
+//! **Contact.** `F̄_c` is `F_c` low-passed with `force_tau` (first order): the contact
+//! test, and the tangential force below, read it, so F/T noise does not switch `U`
+//! between `I` and the task projector on every tick.
+//!
+//! **Force/motion decoupling** (not in the paper, whose `U` is a Cartesian selection). On
+//! the surface the tool cannot move along `ñ = [n; 0]`, and the normal contact force is
+//! whatever keeps the normal acceleration zero: with `A = Λ^{-1} = J M^{-1} J^T`, a wrench
+//! `W` presses with `-ñ·A W / ñ·A ñ`, not `-ñ·W`. The in-plane spring and damper and the
+//! tangential forces on the tool (the surface's friction, measured by the sensor, and the
+//! joints' viscous friction `-d q̇` of the model, `joint_friction`) therefore press by the
+//! inertial coupling `A_nt`, at the pattern's frequency and at the DMP's kernel ripple.
+//! The controller removes that: with `w = A ñ`, `c = ñ·w`,
+//!
+//! ```text
+//! W = W_m - ñ (w·W_m + κ (w·[P F̄_c; 0] + (M^{-1} J^T ñ)·τ_f)) / c + κ (I - U)[F; 0],
+//! ```
+//!
+//! `W_m` the motion wrench of eq. (19): the normal force is then eq. (20)'s, whatever the
+//! motion and the friction (measured in README's deviations).
+//!
 use super::gains::k_max;
 use super::inertia::TaskInertia;
 use super::null_space::NullSpace;
@@ -70,6 +93,14 @@ pub struct HybridGains {
     /// estimate (a new contact on a rotated surface) turns the tool smoothly instead of
     /// commanding `k_R` times the whole angle at once.
     pub max_rot_rate: f64,
+    /// Time constant of the low-pass `F̄_c` of `F_c` read by the contact test and the
+    /// tangential-force decoupling (s).
+    pub force_tau: f64,
+    /// `τ_I`: time the integral takes to forget at `κ = 0` (s); rate `(1 - κ) / τ_I`.
+    pub integral_leak: f64,
+    /// Viscous joint friction `d` of the model, `τ_f = -d q̇` (N m s/rad), decoupled from
+    /// the normal force.
+    pub joint_friction: f64,
 }
 
 impl Default for HybridGains {
@@ -86,6 +117,9 @@ impl Default for HybridGains {
             integral_max: 10.0,
             contact_force: 0.5,
             max_rot_rate: 0.5,
+            force_tau: 0.02,
+            integral_leak: 1.0,
+            joint_friction: 0.0,
         }
     }
 }
@@ -144,7 +178,8 @@ pub struct ControlOutput {
     pub f_e: Vector3<f64>,
     /// Generalised tracking error `x̃ = [p̃; ε_e]` (m, 1).
     pub x_err: Vector6<f64>,
-    /// The Cartesian wrench commanded at the tip, `U(alpha K_d x̃ + D_d U ṽ) + κ (I-U)[F; 0]`.
+    /// The Cartesian wrench commanded at the tip, `U(alpha K_d x̃ + D_d U ṽ) + κ (I-U)[F; 0]`
+    /// with, in contact, the normal decoupling term (module docs).
     pub wrench: Vector6<f64>,
 }
 
@@ -166,6 +201,10 @@ pub struct HybridCore {
     prev: Option<Sample>,
     /// What this tick's `output` computed (committed by `update`).
     pending: Option<Sample>,
+    /// `F̄_c`, the low-passed contact force (N); `None` before the first sample.
+    f_c_lp: Option<Vector3<f64>>,
+    /// Buffer: `M^{-1} J^T ñ` (n).
+    minv_jt_n: Vec<f64>,
 }
 
 /// The errors and forces of one tick, to measure the work of the held forces.
@@ -216,6 +255,8 @@ impl HybridCore {
             q_rest_set,
             prev: None,
             pending: None,
+            f_c_lp: None,
+            minv_jt_n: vec![0.0; n],
         }
     }
 
@@ -239,10 +280,50 @@ impl HybridCore {
         u.f_ref + u.f_c
     }
 
+    /// `F̄_c` after this tick's sample: first order with time constant `force_tau`, started
+    /// at the first sample.
+    fn filtered_force(&self, u: &ControlInput, dt: f64) -> Vector3<f64> {
+        match self.f_c_lp {
+            Some(prev) if self.gains.force_tau > 0.0 => {
+                let a = (-dt / self.gains.force_tau).exp();
+                prev * a + u.f_c * (1.0 - a)
+            }
+            _ => u.f_c,
+        }
+    }
+
+    /// The normal force that cancels the normal acceleration the wrench `w_m` and the
+    /// tangential forces cause (see the module docs): `(w·W_m, w·[F_t; 0] + y·τ_f) / c`,
+    /// with `w = A ñ`, `y = M^{-1} J^T ñ`, `c = ñ·A ñ`; `(0, 0)` if `c` is not positive.
+    fn normal_coupling(&mut self, u: &ControlInput, n_t: &Vector3<f64>, w_m: &Vector6<f64>, f_t: &Vector3<f64>) -> (f64, f64) {
+        let n = self.n;
+        for (k, y) in self.minv_jt_n.iter_mut().enumerate() {
+            *y = (0..3).map(|r| u.j[r + 6 * k] * n_t[r]).sum();
+        }
+        self.inertia.solve_m(&mut self.minv_jt_n);
+        let mut w = Vector6::zeros();
+        for (r, wr) in w.iter_mut().enumerate() {
+            *wr = (0..n).map(|k| u.j[r + 6 * k] * self.minv_jt_n[k]).sum();
+        }
+        let c = n_t.dot(&w.fixed_rows::<3>(0));
+        if !(c > 0.0 && c.is_finite()) {
+            return (0.0, 0.0);
+        }
+        let friction: f64 =
+            (0..n).map(|k| -self.gains.joint_friction * u.qdot[k] * self.minv_jt_n[k]).sum();
+        let ext = w.fixed_rows::<3>(0).dot(f_t) + friction;
+        let (s_m, s_ext) = (w.dot(w_m) / c, ext / c);
+        if s_m.is_finite() && s_ext.is_finite() {
+            (s_m, s_ext)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
     /// Computes `τ` (written to `tau`, length `n`) and the other outputs; `dt` (s)
     /// is the tick period, over which the powers of the last tick are averaged.
     pub fn output(&mut self, u: &ControlInput, dt: f64, tau: &mut [f64]) -> ControlOutput {
-        let g = &self.gains;
+        let g = self.gains.clone(); // plain numbers: no allocation
         let kappa = clamp01(u.kappa);
         let alpha = clamp01(u.tank);
 
@@ -264,7 +345,8 @@ impl HybridCore {
         // the normal (the pause mode) follows its reference, and the force reference alone
         // pushes against that spring (F_d / k_T beyond p_ref), so a demanded force still
         // brings the tool onto a surface it does not touch yet.
-        let in_contact = u.f_c.norm() >= g.contact_force;
+        let f_c_lp = self.filtered_force(u, dt);
+        let in_contact = f_c_lp.norm() >= g.contact_force;
         let p_task = plane_projector(&u.r);
         let p = if in_contact { p_task } else { Matrix3::identity() };
         let p_n = Matrix3::identity() - p_task;
@@ -303,6 +385,16 @@ impl HybridCore {
         };
 
         let mut wrench = f_spring + f_damp;
+        if in_contact {
+            // Decoupling: the motion wrench and the tangential forces press by A_nt.
+            let n_t: Vector3<f64> = u.r.row(2).transpose();
+            let f_t = p_task * f_c_lp;
+            let (s_m, s_ext) = self.normal_coupling(u, &n_t, &wrench, &f_t);
+            let s = s_m + kappa * s_ext;
+            for i in 0..3 {
+                wrench[i] -= n_t[i] * s;
+            }
+        }
         for i in 0..3 {
             wrench[i] += f_cmd[i];
         }
@@ -332,13 +424,17 @@ impl HybridCore {
             self.q_rest.copy_from_slice(&u.q[..self.n]);
             self.q_rest_set = true;
         }
+        let f_c_lp = self.filtered_force(u, dt);
+        self.f_c_lp = Some(f_c_lp);
         let g = &self.gains;
-        let in_force_control = u.kappa > 0.0 && u.f_c.norm() >= g.contact_force;
-        if !in_force_control {
+        let kappa = clamp01(u.kappa);
+        if f_c_lp.norm() < g.contact_force {
             return;
         }
+        // Anti-windup: weight κ, forgetting at (1 - κ) / τ_I while the person guides.
         let p_n = Matrix3::identity() - plane_projector(&u.r);
-        let next = self.integral + p_n * Self::force_error(u) * dt;
+        let keep = if g.integral_leak > 0.0 { (-(1.0 - kappa) * dt / g.integral_leak).exp() } else { 1.0 };
+        let next = self.integral * keep + p_n * Self::force_error(u) * (kappa * dt);
         if !next.iter().all(|x| x.is_finite()) {
             return;
         }

@@ -212,7 +212,8 @@ fn orientation_error_is_zero_when_the_tool_is_along_n_c() {
 #[test]
 fn anti_windup_bounds_and_freezes_the_integral() {
     let (n, quat) = tilted(20.0);
-    let gains = no_posture();
+    // The contact test on the raw F_c (its low-pass is tested on its own).
+    let gains = HybridGains { force_tau: 0.0, ..no_posture() };
     let mut core = HybridCore::new(6, gains.clone(), None);
     let mut u = base_input(&I6, &I6, &[0.0; 6], &[0.0; 6]);
     u.n_c = n;
@@ -225,13 +226,23 @@ fn anti_windup_bounds_and_freezes_the_integral() {
         core.update(&u, 0.001);
     }
     assert!((core.integral() - n * 8.0).norm() < 1e-9);
-    // Frozen at κ = 0 and out of contact.
+    // While the person guides (κ = 0) the error is not integrated and the integral forgets
+    // with τ_I = 1 s: e^{-1} of it is left after 1 s; at κ = 0.5 half as fast, weight 0.5.
     u.kappa = 0.0;
     for _ in 0..1000 {
         core.update(&u, 0.001);
     }
-    assert!((core.integral() - n * 8.0).norm() < 1e-9);
+    assert!((core.integral() - n * 8.0 * (-1.0f64).exp()).norm() < 1e-9, "{}", core.integral());
+    let mut half = HybridCore::new(6, gains.clone(), None);
+    u.kappa = 0.5;
+    half.update(&u, 0.001);
+    assert!((half.integral() - n * 8.0 * 0.5 * 0.001).norm() < 1e-12);
+    let mut core = HybridCore::new(6, gains.clone(), None);
     u.kappa = 1.0;
+    for _ in 0..1000 {
+        core.update(&u, 0.001);
+    }
+    // Frozen out of contact.
     u.f_c = Vector3::new(0.0, 0.0, 0.1);
     for _ in 0..1000 {
         core.update(&u, 0.001);
@@ -336,4 +347,76 @@ fn out_of_contact_every_axis_is_position_controlled_and_the_force_pushes_against
     core.output(&u, 0.001, &mut tau);
     let f = Vector3::new(tau[0], tau[1], tau[2]);
     assert!((f - n * n.dot(&u.f_ref)).norm() < 1e-9, "{f}");
+}
+
+#[test]
+fn sensor_noise_does_not_switch_the_contact_mode() {
+    // Out of contact, F_c is noise of 0.5 N per axis (|F_c| >= 0.5 N on most ticks): the
+    // low-passed force stays under contact_force, so U = I and the integral does not move.
+    let (n, quat) = tilted(0.0);
+    let mut core = HybridCore::new(6, no_posture(), None);
+    let mut u = base_input(&I6, &I6, &[0.0; 6], &[0.0; 6]);
+    u.n_c = n;
+    u.r = task_rotation(&n);
+    u.quat = quat;
+    u.f_ref = n * 10.0;
+    u.p_ref = n * 0.01;
+    let mut seed = 12345u64;
+    let mut uniform = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut raw_on = 0;
+    let mut tau = [0.0; 6];
+    core.output(&u, 0.001, &mut tau); // the low-pass starts at the first sample: no contact
+    core.update(&u, 0.001);
+    for _ in 0..2000 {
+        // Sum of 12 uniforms: approximately normal, std 1.
+        let mut g = || (0..12).map(|_| uniform()).sum::<f64>() - 6.0;
+        u.f_c = Vector3::new(g(), g(), g()) * 0.5;
+        raw_on += usize::from(u.f_c.norm() >= 0.5);
+        core.output(&u, 0.001, &mut tau);
+        // Position control along the normal: k_T 0.01 m plus the force feed-forward.
+        let f = Vector3::new(tau[0], tau[1], tau[2]);
+        assert!((f - n * (25.0 + 10.0)).norm() < 1e-9, "{f}");
+        core.update(&u, 0.001);
+    }
+    assert!(raw_on > 1000, "{raw_on}");
+    assert_eq!(core.integral(), Vector3::zeros());
+}
+
+#[test]
+fn decoupled_normal_force_ignores_the_motion_and_the_friction() {
+    // A point mass with coupled inertia (Λ not diagonal): the normal contact force that keeps
+    // the normal acceleration zero, -ñ·A W / ñ·A ñ, is eq. (20)'s F_d whatever the in-plane
+    // spring, damper and tangential friction.
+    let (n, quat) = tilted(0.0);
+    let a = Matrix6::from_fn(|r, c| if r == c { 1.0 } else if r < 3 && c < 3 { 0.3 } else { 0.05 });
+    let m = a * a.transpose() + Matrix6::identity(); // J = I: M = Λ
+    let gains = HybridGains { k_p: 0.0, k_i: 0.0, joint_friction: 0.4, ..no_posture() };
+    let mut core = HybridCore::new(6, gains, None);
+    let mut u = base_input(&I6, m.as_slice(), &[0.0; 6], &[0.0; 6]);
+    u.n_c = n;
+    u.r = task_rotation(&n);
+    u.quat = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.1) * quat; // an orientation error
+    u.p_ref = Vector3::new(0.01, -0.004, 0.0);
+    u.v = Vector3::new(0.05, 0.02, 0.0);
+    u.f_ref = n * 10.0;
+    u.f_c = -n * 10.0 + Vector3::new(-1.5, 0.7, 0.0); // pressing 10 N, with friction
+    let qdot = [0.05, 0.02, 0.0, 0.1, -0.2, 0.3];
+    u.qdot = &qdot;
+    let mut tau = [0.0; 6];
+    core.output(&u, 0.001, &mut tau);
+    let w = Vector6::from_column_slice(&tau);
+    // External wrench: the friction (tangential part of F_c) and the joint friction (J = I).
+    let ext = Vector6::new(-1.5, 0.7, 0.0, 0.0, 0.0, 0.0) - Vector6::from_column_slice(&qdot) * 0.4;
+    let a_inv = m.try_inverse().unwrap();
+    let nn = Vector6::new(n[0], n[1], n[2], 0.0, 0.0, 0.0);
+    let press = (nn.transpose() * a_inv * (w + ext))[0] / (nn.transpose() * a_inv * nn)[0];
+    assert!((press - 10.0).abs() < 1e-9, "press {press}");
+    // Without the decoupling (the Cartesian U of eq. (21)) it would press otherwise.
+    let mut w_plain = w;
+    w_plain.fixed_rows_mut::<3>(0).copy_from(&(plane_projector(&u.r) * w.fixed_rows::<3>(0) + n * 10.0));
+    let press_plain = (nn.transpose() * a_inv * (w_plain + ext))[0] / (nn.transpose() * a_inv * nn)[0];
+    assert!((press_plain - 10.0).abs() > 0.1, "{press_plain}");
 }

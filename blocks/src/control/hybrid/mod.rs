@@ -23,7 +23,10 @@
 //!   `P_var = -ṽ^T U alpha K_d x̃`, `P_diss = ṽ^T U D_d U ṽ`, output as the exact
 //!   work of the forces held over the previous tick (so one tick late).
 //!   Wire `tank` to a constant 1 to run without a tank.
-//! - Force integral: `∫(I - P) F_e`, frozen at `κ = 0` or out of contact, clamped.
+//! - Force integral: `İ = κ (I - P) F_e - (1 - κ) I / τ_I`, frozen out of contact, clamped.
+//! - Force/motion decoupling ([`core`]): in contact the motion wrench, the measured
+//!   tangential force and the modelled joint friction are kept from pressing through the
+//!   inertial coupling `Λ^{-1}`, so the normal force is eq. (20)'s at any speed.
 //!
 //! ## Ports (all inputs direct feedthrough)
 //! | port | dir | type | unit | meaning |
@@ -64,7 +67,10 @@
 //! | `q_rest` | `[]` | rad | rest posture (`[]`: the first `q`) |
 //! | `integral_max` | 10 | N | bound of `|K_I ∫F_e|` |
 //! | `max_rot_rate` | 0.5 | rad/s | largest rate of `Q_d`: the tool turns smoothly to a new normal |
-//! | `contact_force` | 0.5 | N | `|F_c|` below which the integral is frozen and every axis is position-controlled (no surface to press on) |
+//! | `contact_force` | 0.5 | N | `|F̄_c|` below which the integral is frozen and every axis is position-controlled (no surface to press on) |
+//! | `force_tau` | 0.02 | s | time constant of `F̄_c`, the low-passed `F_c` of the contact test and the decoupling |
+//! | `integral_leak` | 1.0 | s | `τ_I`: the integral forgets at the rate `(1 - κ) / τ_I` while the person guides |
+//! | `joint_friction` | 0 | N m s/rad | viscous joint friction of the model, decoupled from the normal force |
 
 pub mod core;
 pub mod gains;
@@ -110,6 +116,12 @@ params! {
         contact_force: f64 = 0.5, "N";
         /// Largest angular rate of the desired orientation `Q_d` (it slews to a new normal).
         max_rot_rate: f64 = 0.5, "rad/s";
+        /// Time constant of the low-passed `F_c` read by the contact test and the decoupling.
+        force_tau: f64 = 0.02, "s";
+        /// `τ_I`: the force integral forgets at the rate `(1 - κ) / τ_I` (anti-windup while guided).
+        integral_leak: f64 = 1.0, "s";
+        /// Viscous joint friction of the model (`τ_f = -d q̇`), decoupled from the normal force.
+        joint_friction: f64 = 0.0, "N m s/rad";
     }
 }
 
@@ -201,6 +213,9 @@ impl BlockKind for HybridController {
             integral_max: p.integral_max,
             contact_force: p.contact_force,
             max_rot_rate: check::positive("max_rot_rate", p.max_rot_rate)?,
+            force_tau: check::non_negative("force_tau", p.force_tau)?,
+            integral_leak: check::non_negative("integral_leak", p.integral_leak)?,
+            joint_friction: check::non_negative("joint_friction", p.joint_friction)?,
         };
         Ok(Self { n: p.joints, core: HybridCore::new(p.joints, gains, q_rest) })
     }
