@@ -57,12 +57,20 @@ blocks:
     inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold}
 
   # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
+  # The oscillators and eq. (9) see the tip in the estimated surface frame (in-plane, in-plane,
+  # normal), so the normal axis is the idle one whatever the tilt (README: deviations).
+  plane:
+    kind: plane_coordinates
+    inputs: {p: robot.p, R: normal.R, point: in.point}
   oscillators:
     kind: afo_bank
-    inputs: {p: robot.p, kappa: kappa.kappa, hold: supervisor.hold}
+    inputs: {p: plane.p_s, kappa: kappa.kappa, hold: supervisor.hold}
   frequency:
     kind: frequency_extractor
-    inputs: {p: robot.p, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
+    inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
+  centre:                             # the DMP's anchor g: the oscillators' DC terms in the base frame
+    kind: afo_bank
+    inputs: {p: robot.p, kappa: kappa.kappa, hold: supervisor.hold}
   dmp:
     kind: periodic_dmp
     # Kernel width h = 5 N. The block's default, 10 N, fits a circle more tightly, but its
@@ -70,7 +78,7 @@ blocks:
     # normal force by 1.3 N RMS; 5 N gives 0.8 N RMS. 2.5 N (0.6 N RMS) fits the figure-8
     # too loosely for kappa to rise within 6 of its periods.
     params: {h: 150.0}
-    inputs: {Omega: frequency.Omega, p: robot.p, g: oscillators.alpha0, kappa: kappa.kappa, hold: supervisor.hold}
+    inputs: {Omega: frequency.Omega, p: robot.p, g: centre.alpha0, kappa: kappa.kappa, hold: supervisor.hold}
   force:
     kind: force_rbf
     params: {h: 150.0}                # same bases as the DMP

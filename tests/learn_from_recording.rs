@@ -10,7 +10,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// What the learning blocks read from the rest of wipe.yaml, and what they learn.
-const INPUTS: [&str; 6] = ["robot.p", "robot.v", "ft.F_c", "observer.F_h", "supervisor.p_ref", "supervisor.hold"];
+const INPUTS: [&str; 7] =
+    ["robot.p", "robot.v", "ft.F_c", "observer.F_h", "supervisor.p_ref", "supervisor.hold", "surface.point"];
 const LEARNED: [&str; 4] = ["dmp.p_d", "frequency.Omega", "force.F_d", "normal.n_c"];
 const SECONDS: f64 = 40.0;
 
@@ -44,7 +45,7 @@ fn replayed_inputs_teach_the_learning_blocks_bit_for_bit() {
     let example = common::repo("diagrams/examples/learn_from_recording.yaml");
     let text = record_every_tick(&std::fs::read_to_string(&example).unwrap(), &LEARNED);
     let file = dir.path().join("original.mcap");
-    let set: Vec<Override> = ["p", "v", "F_c", "F_h", "p_ref", "hold"]
+    let set: Vec<Override> = ["p", "v", "F_c", "F_h", "p_ref", "hold", "point"]
         .iter()
         .map(|b| Override::parse(&format!("{b}.file={}", file.display())).unwrap())
         .collect();

@@ -4,7 +4,8 @@ description: >
   DMP, force RBF, normal estimator, automation level) learn open loop from a recording of a
   demonstration instead of the simulated robot. Every signal they read from the rest of the
   diagram comes from an MCAP topic through `mcap_source`: the tool position p and velocity v,
-  the F/T force F_c, the estimated operator force F_h, the supervisor's p_ref and pause hold.
+  the F/T force F_c, the estimated operator force F_h, the supervisor's p_ref and pause hold,
+  the surface point p_t.
   By default it reads `out/wipe.mcap` (make it with `pa-graph run diagrams/wipe.yaml`), which
   holds those topics every 10 ticks: linear interpolation fills in the ticks between. With a
   recording of every tick the learned signals equal the closed-loop run's bit for bit
@@ -32,6 +33,9 @@ blocks:
   hold:
     kind: mcap_source
     params: {file: ../../out/wipe.mcap, topic: /supervisor/hold, type: bool}
+  point:
+    kind: mcap_source
+    params: {file: ../../out/wipe.mcap, topic: /surface/point, type: vec3}
 
   # --- estimation: the surface normal, the automation level (as in wipe.yaml) ---
   normal:
@@ -43,16 +47,22 @@ blocks:
     inputs: {p_d: p_ref.y, p: p.y, F_h: F_h.y, R: normal.R, pause: hold.y}
 
   # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
+  plane:                              # the tip in the estimated surface frame (as fig2.yaml)
+    kind: plane_coordinates
+    inputs: {p: p.y, R: normal.R, point: point.y}
   oscillators:
     kind: afo_bank
-    inputs: {p: p.y, kappa: kappa.kappa, hold: hold.y}
+    inputs: {p: plane.p_s, kappa: kappa.kappa, hold: hold.y}
   frequency:
     kind: frequency_extractor
-    inputs: {p: p.y, omega: oscillators.omega, kappa: kappa.kappa, hold: hold.y}
+    inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: hold.y}
+  centre:                             # the DMP's anchor g in the base frame (as fig2.yaml)
+    kind: afo_bank
+    inputs: {p: p.y, kappa: kappa.kappa, hold: hold.y}
   dmp:
     kind: periodic_dmp
     params: {h: 150.0}
-    inputs: {Omega: frequency.Omega, p: p.y, g: oscillators.alpha0, kappa: kappa.kappa, hold: hold.y}
+    inputs: {Omega: frequency.Omega, p: p.y, g: centre.alpha0, kappa: kappa.kappa, hold: hold.y}
   force:
     kind: force_rbf
     params: {h: 150.0}

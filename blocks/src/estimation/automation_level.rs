@@ -24,6 +24,16 @@
 //! - While `pause` is true `kappa` is held (not forgotten): the paper's pause
 //!   (Sec. III), `hold` from the task supervisor.
 //!
+//! # lambda_1 relative to the pattern (a deviation from the printed eq. (4))
+//! The paper's `lambda_1 = 2 cm` is half the radius of its 8 cm circle. A 3 cm circle
+//! (radius 1.5 cm) then tolerates an error larger than the pattern and `kappa` rises
+//! before the path is learned. Here `lambda_1` is at most `lambda_1_rel` (0.5) times the
+//! pattern's RMS radius, the RMS distance of `p_d` from its running mean over `size_tau`
+//! (5 s; frozen during `pause`), and at least 1 mm: 2 cm for the paper's circle and
+//! figure-8, 0.75 cm for the 3 cm circle. `lambda_1_rel = 0` is the printed form.
+//! `force_in_plane` (off by default) lets eq. (4) see only the operator force's in-plane
+//! part, as the error (README: deviations, the 20 N demonstration).
+//!
 //! # Integration
 //! Over a tick the inputs are held, so eq. (4) is linear in `kappa`:
 //! with `a` the bracket, `kappa + f_r f_min` grows exactly like
@@ -62,6 +72,12 @@ pub struct AutomationLevelConfig {
     pub lambda_1: f64,
     /// Force threshold `lambda_2` (N^3).
     pub lambda_2: f64,
+    /// `lambda_1` at most this fraction of the pattern's RMS radius (0: the absolute `lambda_1`).
+    pub lambda_1_rel: f64,
+    /// Time constant of the pattern's RMS radius estimate (s).
+    pub size_tau: f64,
+    /// Eq. (4) sees the operator force projected on the plane (`R^T S R F_h`), as the error.
+    pub force_in_plane: bool,
 }
 
 /// The in-plane tracking error `R^T S R p~`, `S = diag(1, 1, 0)` (eq. (4)).
@@ -77,19 +93,48 @@ pub struct AutomationLevel {
     cfg: AutomationLevelConfig,
     kappa: f64,
     kappa_r: f64,
+    /// Running mean and mean square distance of `p_d` (the pattern's size).
+    mean: Vector3<f64>,
+    msq: f64,
+    started: bool,
 }
 
 impl AutomationLevel {
     /// Starts at `kappa0` (clamped to [0, 1]); `kappa_r` is eq. (4) with zero error and force.
     pub fn new(cfg: AutomationLevelConfig, kappa0: f64) -> Self {
         let kappa = kappa0.clamp(0.0, 1.0);
-        Self { cfg, kappa, kappa_r: Self::rate(&cfg, kappa, 1.0) }
+        Self { cfg, kappa, kappa_r: Self::rate(&cfg, kappa, 1.0), mean: Vector3::zeros(), msq: 0.0, started: false }
     }
 
     /// The bracket of eq. (4): `1 - |e| / lambda_1 - |F_h|^3 / lambda_2`, from the
-    /// in-plane error norm `e` (m) and the force norm `f_h` (N).
-    pub fn bracket(cfg: &AutomationLevelConfig, e: f64, f_h: f64) -> f64 {
-        1.0 - e / cfg.lambda_1 - f_h * f_h * f_h / cfg.lambda_2
+    /// in-plane error norm `e` (m), the force norm `f_h` (N) and the threshold `lambda_1` (m).
+    pub fn bracket(cfg: &AutomationLevelConfig, e: f64, f_h: f64, lambda_1: f64) -> f64 {
+        1.0 - e / lambda_1 - f_h * f_h * f_h / cfg.lambda_2
+    }
+
+    /// The RMS distance of the desired path `p_d` from its running mean (m): the pattern's
+    /// size, `r` for a circle of radius `r` (exponential averages over `size_tau`).
+    pub fn pattern_size(&self) -> f64 {
+        self.msq.max(0.0).sqrt()
+    }
+
+    /// `lambda_1` of this tick: `min(lambda_1, lambda_1_rel * size)`, at least 1 mm.
+    pub fn lambda_1(&self) -> f64 {
+        if self.cfg.lambda_1_rel > 0.0 {
+            self.cfg.lambda_1.min(self.cfg.lambda_1_rel * self.pattern_size()).max(1e-3)
+        } else {
+            self.cfg.lambda_1
+        }
+    }
+
+    fn track_size(&mut self, p_d: &Vector3<f64>, dt: f64) {
+        if !self.started {
+            self.mean = *p_d;
+            self.started = true;
+        }
+        let w = (dt / self.cfg.size_tau).min(1.0);
+        self.mean += w * (p_d - self.mean);
+        self.msq += w * ((p_d - self.mean).norm_squared() - self.msq);
     }
 
     /// `kappa_r` of eq. (4) for a level `kappa` and a bracket value `a`.
@@ -101,7 +146,8 @@ impl AutomationLevel {
     /// operator force `f_h` (N) and the task frame `r`, held over the step;
     /// `kappa` is held while `pause`.
     pub fn step(&mut self, p_tilde: &Vector3<f64>, f_h: &Vector3<f64>, r: &Matrix3<f64>, pause: bool, dt: f64) {
-        let a = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h.norm()); // eq. (4)
+        let f_h = if self.cfg.force_in_plane { plane_error(r, f_h).norm() } else { f_h.norm() };
+        let a = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h, self.lambda_1()); // eq. (4)
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
             let offset = self.cfg.f_r * self.cfg.f_min;
@@ -135,6 +181,17 @@ params! {
         lambda_2: f64 = 8000.0, "N^3";
         /// Initial level kappa(0) (paper: 0; set it for tests or diagrams with a fixed level).
         kappa0: f64 = 0.0, "1";
+        /// lambda_1 is at most this fraction of the pattern's RMS radius (the RMS distance of
+        /// p_d from its mean): 0.5 keeps the paper's 2 cm for its 8 cm circle and scales it
+        /// down for smaller patterns. 0: the absolute lambda_1 (printed form).
+        lambda_1_rel: f64 = 0.5, "1";
+        /// Time constant of the running pattern-size estimate.
+        size_tau: f64 = 5.0, "s";
+        /// Eq. (4)'s |F_h| is the operator force's in-plane part (as the error): the pressing
+        /// force is the demonstrated F_d, not a disagreement (a person pressing 20 N makes the
+        /// printed bracket <= 0 for ever). Off by default: measured on the envelope it lets
+        /// kappa rise before Omega has settled (README: deviations). false: the printed |F_h|.
+        force_in_plane: bool = false, "";
     }
 }
 
@@ -163,6 +220,9 @@ impl BlockKind for AutomationLevelBlock {
             f_min: check::positive("f_min", p.f_min)?,
             lambda_1: check::positive("lambda_1", p.lambda_1)?,
             lambda_2: check::positive("lambda_2", p.lambda_2)?,
+            lambda_1_rel: check::non_negative("lambda_1_rel", p.lambda_1_rel)?,
+            size_tau: check::positive("size_tau", p.size_tau)?,
+            force_in_plane: p.force_in_plane,
         };
         let kappa0 = check::in_range("kappa0", p.kappa0, 0.0, 1.0)?;
         Ok(Self { core: AutomationLevel::new(cfg, kappa0) })
@@ -194,6 +254,9 @@ impl Block for AutomationLevelBlock {
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
         let p_tilde = u.vec3(P_D) - u.vec3(P);
+        if !u.bool(PAUSE) {
+            self.core.track_size(&u.vec3(P_D), tick.dt);
+        }
         self.core.step(&p_tilde, &u.vec3(F_H), &u.mat3(R), u.bool(PAUSE), tick.dt);
     }
 }
@@ -203,11 +266,41 @@ mod tests {
     use super::*;
     use crate::estimation::rotation::task_frame;
     use pa_graph_engine::Harness;
+    use std::f64::consts::TAU;
 
     const DT: f64 = 0.001;
 
+    /// The printed eq. (4): absolute lambda_1, the whole |F_h|.
+    fn printed() -> AutomationLevelParams {
+        AutomationLevelParams { lambda_1_rel: 0.0, force_in_plane: false, ..Default::default() }
+    }
+
     fn harness(kappa0: f64) -> Harness {
-        Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { kappa0, ..Default::default() }, DT)
+        Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { kappa0, ..printed() }, DT)
+    }
+
+    /// The defaults: the pressing force (along n) does not count, the in-plane one does; on a
+    /// 1.5 cm circle lambda_1 shrinks to 0.75 cm, so a 0.5 cm error gives a bracket of 1/3.
+    #[test]
+    fn pressing_does_not_count_and_lambda_1_follows_the_pattern_size() {
+        let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
+        let p = AutomationLevelParams { kappa0: 0.5, ..Default::default() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        h.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0));
+        let (r, w) = (0.015, TAU / 3.0);
+        let mut t = 0.0;
+        while t < 30.0 {
+            let c = Vector3::new(0.5 + r * (w * t).cos(), r * (w * t).sin(), 0.3);
+            h.set_vec3("p_d", c).set_vec3("p", c - Vector3::new(0.005, 0.0, 0.0)).tick();
+            t += DT;
+        }
+        h.output();
+        // kappa_r = (kappa + 0.01) (1 - 0.005 / 0.0075): positive although |F_h| = 30 N.
+        let expected = (h.f64("kappa") + 0.01) * (1.0 - 0.005 / 0.0075);
+        assert!((h.f64("kappa_r") - expected).abs() < 0.02 * expected, "{} vs {expected}", h.f64("kappa_r"));
+        // 30 N in the plane makes it negative.
+        h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0)).tick();
+        assert!(h.output().f64("kappa_r") < 0.0);
     }
 
     /// Analytic solution of eq. (4) with a constant bracket `a` before saturation.
@@ -249,7 +342,7 @@ mod tests {
     /// Other constants and a start above 0; an in-plane error halves the bracket.
     #[test]
     fn rise_follows_f_r_kappa0_and_the_in_plane_error() {
-        let p = AutomationLevelParams { f_r: 2.0, f_min: 0.05, kappa0: 0.2, ..Default::default() };
+        let p = AutomationLevelParams { f_r: 2.0, f_min: 0.05, kappa0: 0.2, ..printed() };
         let n = Vector3::new(0.3, -0.5, -0.8).normalize();
         let r = task_frame(&n);
         let in_plane = r.row(0).transpose() * 0.01; // 1 cm: bracket 1 - 0.01/0.02 = 0.5

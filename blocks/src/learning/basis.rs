@@ -201,6 +201,11 @@ impl KernelRls {
         self.dim
     }
 
+    /// Sets the forgetting factor of the next updates (in (0, 1]).
+    pub fn set_lambda(&mut self, lambda: f64) {
+        self.lambda = lambda;
+    }
+
     /// One RLS step with basis activations `psi` (length `n`), target `target`
     /// (length `dim`) and gate `gate = 1 - kappa` in [0, 1]: eq. (13) for every
     /// `P_j`, then eq. (12) with the gated error (14)/(17). With `gate == 0` the

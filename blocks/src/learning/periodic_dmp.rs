@@ -7,7 +7,8 @@
 //! - eq. (11): `dp_d/dt = Omega z`;
 //! - basis `Psi_j = exp(h (cos(Phi - c_j) - 1))`, `c_j = 2 pi (j - 1)/N` (see
 //!   [`super::basis`] for `h`);
-//! - eqs. (12)-(13): per-kernel RLS of the weights, forgetting factor `lambda`;
+//! - eqs. (12)-(13): per-kernel RLS of the weights, forgetting factor `lambda` per tick at
+//!   `omega_ref` and `lambda^(Omega / omega_ref)` per tick at any other `Omega` (below);
 //! - eq. (14): error `e_j = (1 - kappa)(f_s - w_j)`;
 //! - eq. (15): target `f_s = pdd/Omega^2 - a_y (beta_y (g - p) - pd/Omega)`.
 //!
@@ -40,7 +41,17 @@
 //!   held over the tick, sub-steps no longer than `max_step`.
 //! - `v_d = Omega z` (eq. 11) uses the `Omega` of the last update.
 //!
-//! # Behaviour worth knowing (measured, 1 kHz)
+//! # The RLS memory in periods (a deviation from the printed eq. (13))
+//! The paper's `lambda = 0.999` per 1 kHz tick is a memory of 1 s: a third of its 3 s
+//! period, but a sixth of a 6 s one, where a kernel is refitted from its current visit
+//! only (below). With `omega_ref` (default 2 pi / 3 rad/s) the forgetting per tick is
+//! `lambda^(Omega / omega_ref)`: the paper's value at its 3 s period, and the same
+//! fraction of a period at every other (2 s at a 6 s period). Measured on the envelope
+//! sweep (README: deviations): a 6 s ellipse's Omega error 47 % -> 12 %, a 3 cm circle's
+//! 35 % -> 16 % (both with eq. (4) seeing the in-plane force). `omega_ref = 0` is the
+//! printed, per-tick form.
+//!
+//! # Behaviour worth knowing (measured, 1 kHz, printed per-tick `lambda`)
 //! - `lambda` applies per RLS update, i.e. per tick: 0.999 at 1 kHz is a memory of
 //!   about 1 s. For periods above ~3 s a kernel is fitted almost only from its
 //!   current visit (the previous one weighs `lambda^(T/dt)`, 2 % at 0.25 Hz), so while
@@ -74,7 +85,8 @@
 //! | `h` | 300 (= 10 N) | 1 | kernel width (see [`super::basis`]) |
 //! | `a_y` | 20 (paper) | 1 | |
 //! | `beta_y` | 5 (paper) | 1 | |
-//! | `lambda` | 0.999 (paper) | 1 | RLS forgetting factor, per tick |
+//! | `lambda` | 0.999 (paper) | 1 | RLS forgetting factor, per tick at `omega_ref` |
+//! | `omega_ref` | 2 pi / 3 | rad/s | `Omega` at which `lambda` is per tick (0: per tick always) |
 //! | `rls_p0` | 1 | 1 | initial and maximal inverse covariance `P_j` |
 //! | `filter_window` | 0.2 | s | Savitzky-Golay window |
 //! | `omega_min` | 0.1 | rad/s | slowest `Omega` that is learned from |
@@ -111,6 +123,8 @@ pub struct DmpConfig {
     pub omega_min: f64,
     /// Longest integration sub-step, s.
     pub max_step: f64,
+    /// Frequency at which `lambda` is the forgetting per tick, rad/s (0: per tick at any `Omega`).
+    pub omega_ref: f64,
 }
 
 /// The DMP state integrated by eqs. (10)-(11): `[Phi, z (3), p_d (3)]`.
@@ -219,6 +233,10 @@ impl PeriodicDmp {
             *f = acc / (omega_c * omega_c) - a_y * (beta_y * (g[i] - ps) - vs / omega_c);
             // eq. (15)
         }
+        if self.cfg.omega_ref > 0.0 {
+            // The memory in periods, not in ticks: lambda^(Omega / omega_ref) per tick.
+            self.rls.set_lambda(self.cfg.lambda.powf(omega_c / self.cfg.omega_ref));
+        }
         let psi = self.basis.eval(phi_c);
         self.rls.update(psi, &f_s, 1.0 - kappa.clamp(0.0, 1.0)); // eqs. (12)-(14)
     }
@@ -305,6 +323,10 @@ params! {
         omega_min: f64 = 0.1, "rad/s";
         /// Longest integration sub-step (RK4 sub-steps per tick = ceil(dt / max_step)).
         max_step: f64 = 0.001, "s";
+        /// `lambda` is the forgetting per tick at this `Omega` (the paper's 3 s period) and
+        /// `lambda^(Omega / omega_ref)` per tick at any other: a memory of a fixed fraction of
+        /// a period (a third at 0.999 and 1 kHz), not of a fixed time. 0: per tick (printed form).
+        omega_ref: f64 = TAU / 3.0, "rad/s";
     }
 }
 
@@ -356,6 +378,7 @@ impl BlockKind for PeriodicDmpBlock {
             dt: ctx.dt,
             omega_min: p.omega_min,
             max_step: p.max_step,
+            omega_ref: check::non_negative("omega_ref", p.omega_ref)?,
         };
         let core = PeriodicDmp::new(cfg).ok_or_else(|| ParamError::new("filter_window", "filter design failed"))?;
         Ok(Self { core })
