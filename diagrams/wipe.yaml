@@ -63,6 +63,7 @@ record:
   - {signal: operator.pause, every: 10}
   - {signal: observer.F_h, every: 10}
   - {signal: ft.F_c, every: 10}
+  - {signal: robot.F_contact, every: 10}  # the true contact force (the sweep's criteria judge it)
   - {signal: force.F_d, every: 10}
   - {signal: dmp.p_d, every: 10}
   - {signal: dmp.Phi, every: 10}

@@ -127,14 +127,14 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
         .fold(0.0, f64::max);
     let demonstrated = r.points("/operator/target", t_alone - 2.0 * period, t_alone);
     let path = path_rms(&r.points("/robot/p", t_alone + 1.0, end), &demonstrated) * 1e3;
-    // The probe judges the true contact force; with 0.1 N sensor noise the recorded F_c is
-    // the force plus noise, so the recomputed figure is compared within the noise's share.
-    let ts = r.times("/ft/F_c", t_alone + 1.0, end);
+    // The probe judges the true contact force (`robot.F_contact`, the sensor's `ft.F_c`
+    // without its 0.1 N noise), sampled like the recording: the figures agree to rounding.
+    let ts = r.times("/robot/F_contact", t_alone + 1.0, end);
     let force = rms(&ts
         .iter()
         .map(|&t| {
             let n = r.v3("/surface/normal", t);
-            -r.v3("/ft/F_c", t).dot(&n) - r.v3("/rotation/F_d", t).dot(&n)
+            -r.v3("/robot/F_contact", t).dot(&n) - r.v3("/rotation/F_d", t).dot(&n)
         })
         .collect::<Vec<_>>());
     let row = &table[0];
@@ -146,7 +146,7 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
     close("periods_to_kappa99", (t_99 - t_demo) / period, 1e-9);
     close("omega_err_pct", omega_err, 1e-9);
     close("path_mm", path, 1e-9);
-    close("force_rms", force, 0.05);
+    close("force_rms", force, 1e-9);
     let _ = mean;
 }
 
