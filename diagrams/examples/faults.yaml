@@ -3,10 +3,15 @@ description: >
   Fault injection in the wipe loop (issue #11): the person demonstrates a circle until the
   robot takes over, then lets go for good; while the robot wipes alone, the F/T signal the
   controller and learners see is hit by a 100 N spike of 20 ms (t = 40 s), a dropout held for
-  100 ms (t = 50 s), a stuck value for 100 ms (t = 60 s) and a bias drifting 2 N/s for 1 s
-  (t = 70 s), and clipped at +-60 N all along. tests/faults.rs asserts the recovery after each.
+  100 ms (t = 50 s), a stuck value for 100 ms (t = 60 s), a bias drifting 2 N/s for 1 s
+  (t = 70 s) and a lag of 20 ms for 2 s (t = 80 s), and clipped at +-60 N all along; the
+  tool is bumped by 30 N sideways for 0.2 s (t = 90 s); the table rises by 5 mm in 0.5 s
+  (t = 100 s) and turns to another material, twice as stiff with twice the friction
+  (t = 110 s). tests/faults.rs asserts the recovery after each. At t = 120 s the F/T sensor
+  dies (reads zero until the end): the robot must not go on pressing blind, and the
+  supervisor's contact watchdog (contact_timeout) lifts it off into its safe stop (mode 3).
 rate: 1000                 # Hz
-duration: 85.0             # s
+duration: 132.0            # s
 
 blocks:
   # --- plant: the surface, the arm with its contact, the wrist F/T sensor, the person ---
@@ -15,19 +20,34 @@ blocks:
     params:
       point: [0.55, 0.0, 0.30]        # p_t, known to the robot (Fig. 1)
       normal: [0.0, 0.0, -1.0]        # horizontal table: the normal along a base axis
+      schedule:
+        - {from: 100.0, to: 100.5, translate: [0.0, 0.0, 0.005]}   # the table rises by 5 mm
+        - {at: 110.0, stiffness: 40000.0, friction: 0.4}          # another material
+  # An external wrench on the tool: a 30 N sideways bump for 0.2 s (a spike on zero).
+  no_wrench:
+    kind: constant
+    params: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], type: vec6}
+  bump:
+    kind: spike
+    params: {type: vec6, intervals: [[90.0, 90.2]], amplitude: [0.0, 30.0, 0.0, 0.0, 0.0, 0.0]}
+    inputs: {u: no_wrench.y}
   robot:
     kind: robot
     params:
       urdf: ../../robots/kuka_lwr4plus.urdf
-    inputs: {tau: controller.tau, F_h: operator.F_h, T_h: operator.T_h, normal: surface.normal, point: surface.point, material: surface.material}
+    inputs: {tau: controller.tau, F_h: operator.F_h, T_h: operator.T_h, normal: surface.normal, point: surface.point, material: surface.material, disturbance: bump.y}
   ft:
     kind: ft_sensor
     inputs: {F_contact: robot.F_contact}
   # The faults, in series on the measured force F_c (vec3, N): every consumer reads fault.y.
+  lag:
+    kind: delay_ticks
+    params: {type: vec3, n: 20, intervals: [[80.0, 82.0]]}   # 20 ms late for 2 s, one tick otherwise
+    inputs: {u: ft.F_c}
   spike:
     kind: spike
     params: {type: vec3, intervals: [[40.0, 40.02]], amplitude: [0.0, 0.0, 100.0]}
-    inputs: {u: ft.F_c}
+    inputs: {u: lag.y}
   dropout:
     kind: dropout
     params: {type: vec3, intervals: [[50.0, 50.1]], mode: hold}
@@ -40,17 +60,21 @@ blocks:
     kind: bias_drift
     params: {type: vec3, at: 70.0, until: 71.0, b0: 0.0, rate: [0.0, 0.0, 2.0]}
     inputs: {u: stuck.y}
+  dead:
+    kind: dropout
+    params: {type: vec3, intervals: [[120.0, 1.0e9]], mode: zero}   # the sensor dies for good
+    inputs: {u: bias.y}
   fault:
     kind: clip
     params: {type: vec3, lo: -60.0, hi: 60.0}
-    inputs: {u: bias.y}
+    inputs: {u: dead.y}
   operator:
     kind: operator
     params:
       script:
         - do: approach
         - {do: demonstrate, pattern: circle, size: 0.08, period: 3.0, force: 10.0, until_kappa: 0.99, hold_time: 1.0, max_duration: 45.0}
-        - {do: let_go, duration: 100.0}
+        - {do: let_go, duration: 200.0}
     inputs: {p: robot.p, v: robot.v, F_c: fault.y, kappa: kappa.kappa, normal: surface.normal, point: surface.point, quat: robot.quat, w: robot.w}
 
   # --- estimation: F_h, the surface normal, the automation level ---
@@ -92,7 +116,8 @@ blocks:
   # --- control: pause mode, hybrid force/position controller, energy tank ---
   supervisor:
     kind: task_supervisor
-    params: {lift: 0.10}
+    # contact lost for more than 3 s while running: the safe stop (the 20 ms spike loses it ~1.6 s)
+    params: {lift: 0.10, contact_timeout: 3.0}
     inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
   controller:
     kind: hybrid_controller
@@ -121,6 +146,9 @@ record:
   - {signal: robot.p, every: 10}
   - {signal: robot.quat, every: 10}
   - {signal: robot.limit, every: 10}
+  - {signal: robot.F_contact, every: 10}
+  - {signal: bump.y, every: 10}
+  - {signal: surface.material, every: 10}
   - {signal: oscillators.omega, every: 10}
   - {signal: frequency.Omega, every: 10}
   - {signal: kappa.kappa, every: 10}
