@@ -14,8 +14,9 @@
 //! | `git_commit` | the commit it was built from (only when built from a git checkout) |
 //! | `blocks` | JSON array of `{"name", "kind", "params"}`, the parameters after defaults |
 //!
-//! `pa-graph run --from RUN.mcap` loads the diagram text, `--set`s and duration from this
-//! record and runs them again: the same binary gives a byte-identical file.
+//! `pa-graph run --from RUN.mcap` loads the diagram text, the subsystem files' texts, `--set`s
+//! and duration from this record and runs them again: the same binary gives a byte-identical
+//! file, even if the diagram's subsystem files have changed or gone since.
 
 use pa_graph_engine::diagram::{self, DiagramError, ErrorKind, Override};
 use pa_graph_engine::{record, Diagram, Registry};
@@ -44,6 +45,8 @@ pub struct Config {
     pub set: Vec<String>,
     /// The `--duration` override (s).
     pub duration: Option<f64>,
+    /// Subsystem files' texts to use instead of the files (by resolved path; empty: read them).
+    pub files: BTreeMap<String, String>,
 }
 
 impl Config {
@@ -57,7 +60,7 @@ impl Config {
         })?;
         let parent = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let folder = std::path::absolute(&parent).unwrap_or(parent);
-        Ok(Self { text, file, folder, set: set.to_vec(), duration })
+        Ok(Self { text, file, folder, set: set.to_vec(), duration, files: BTreeMap::new() })
     }
 
     /// The configuration a recording was made with (its [`META_NAME`] record), with further
@@ -74,19 +77,25 @@ impl Config {
             "" => None,
             s => Some(s.parse::<f64>().map_err(|e| bad("duration_s", e.to_string()))?),
         };
+        // absent from recordings made before it was recorded: the files are read again
+        let files = match fields.get("subsystem_files") {
+            Some(t) => serde_json::from_str(t).map_err(|e| bad("subsystem_files", e.to_string()))?,
+            None => BTreeMap::new(),
+        };
         Ok(Self {
             text: get("diagram_yaml")?,
             file: get("diagram_file")?,
             folder: PathBuf::from(get("diagram_folder")?),
             set,
             duration,
+            files,
         })
     }
 
     /// Loads and checks the diagram, as a printable error.
     pub fn load(&self, registry: &Registry) -> Result<Diagram, DiagramError> {
         let overrides = self.set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?;
-        diagram::load_str(&self.text, &self.file, &self.folder, registry, &overrides)
+        diagram::load_str_with(&self.text, &self.file, &self.folder, registry, &overrides, Some(&self.files))
     }
 
     /// The [`META_NAME`] record of a run of this configuration, `d` the diagram it loaded.
@@ -97,6 +106,7 @@ impl Config {
             ("diagram_yaml".to_string(), self.text.clone()),
             ("diagram_file".to_string(), self.file.clone()),
             ("diagram_folder".to_string(), self.folder.display().to_string()),
+            ("subsystem_files".to_string(), serde_json::to_string(&d.subsystem_files).unwrap_or_default()),
             ("set".to_string(), serde_json::to_string(&self.set).unwrap_or_default()),
             ("duration_s".to_string(), self.duration.map(|s| format!("{s:?}")).unwrap_or_default()),
             ("version".to_string(), VERSION.to_string()),
@@ -122,6 +132,7 @@ mod tests {
             folder: PathBuf::from("/x"),
             set: vec!["g.k=3.5".into()],
             duration: Some(0.25),
+            files: BTreeMap::new(),
         };
         let d = c.load(&pa_graph_blocks::registry()).unwrap();
         let (name, f) = c.metadata(&d);
@@ -129,6 +140,7 @@ mod tests {
         assert_eq!(f["diagram_yaml"], text);
         assert_eq!(f["set"], r#"["g.k=3.5"]"#);
         assert_eq!(f["duration_s"], "0.25");
+        assert_eq!(f["subsystem_files"], "{}", "no subsystem");
         assert_eq!(f["version"], VERSION);
         let blocks: serde_json::Value = serde_json::from_str(&f["blocks"]).unwrap();
         assert_eq!(blocks[0]["name"], "g");

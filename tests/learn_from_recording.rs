@@ -119,3 +119,47 @@ record:
     let known = std::f64::consts::TAU / period;
     assert!((omega - known).abs() < 0.01 * known, "Omega = {omega}, the motion's {known}");
 }
+
+#[test]
+fn a_run_longer_than_the_recording_is_refused_before_tick_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let mocap = dir.path().join("mocap.mcap");
+    write_foreign(&mocap, 2.5, 2.0); // samples from 0 to 1.995 s
+    let diagram = dir.path().join("short.yaml");
+    std::fs::write(
+        &diagram,
+        "name: short\nrate: 1000\nduration: 1.0\nblocks:\n  hand:\n    kind: mcap_source\n    \
+         params: {file: mocap.mcap, topic: /mocap/hand, fields: [pose.position.x]}\nrecord:\n  - {signal: hand.y}\n",
+    )
+    .unwrap();
+    let cli = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_pa-graph")).args(args).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (d, out) = (diagram.to_str().unwrap(), dir.path().join("out"));
+    let out = out.to_str().unwrap();
+    // Within the file: runs.
+    let (code, err) = cli(&["run", d, "--out", out]);
+    assert_eq!(code, Some(0), "{err}");
+    std::fs::remove_dir_all(out).unwrap();
+    let shown = std::path::absolute(&mocap).unwrap().display().to_string();
+    let named = |err: &str, needs: &str| {
+        for part in ["block `hand`", &shown, "`/mocap/hand`", "from 0 s to 1.995 s", needs] {
+            assert!(err.contains(part), "`{part}` not in: {err}");
+        }
+    };
+    // Longer than the file, by --duration: refused before tick 0, no recording made.
+    let (code, err) = cli(&["run", d, "--out", out, "--duration", "3"]);
+    assert_eq!(code, Some(1), "{err}");
+    named(&err, "needs 0 s to 2.999 s");
+    assert!(err.contains("--duration 3"), "{err}");
+    assert!(!Path::new(out).join("short.mcap").exists(), "a recording was started");
+    // An offset past the end, by --set: `check` refuses it too.
+    for mut args in [vec!["check", d], vec!["run", d, "--out", out]] {
+        args.extend(["--set", "hand.offset=1.5"]);
+        let (code, err) = cli(&args);
+        assert_ne!(code, Some(0), "{args:?}: {err}");
+        named(&err, "needs 1.5 s to 2.499 s");
+        assert!(err.contains("an `offset` from 0 s to 0.996 s fits"), "{args:?}: {err}");
+    }
+}

@@ -43,3 +43,73 @@ fn a_missing_urdf_file_is_named_by_its_absolute_path() {
     assert!(err.contains(&cwd.join("diagrams/arms/lwr.urdf").display().to_string()), "{err}");
     assert!(err.contains(&format!("relative to the diagram's folder `{}`", cwd.join("diagrams").display())), "{err}");
 }
+
+/// Copies wipe.yaml and its subsystem file fig2.yaml into `folder`.
+fn copy_wipe(folder: &std::path::Path) {
+    std::fs::create_dir_all(folder).unwrap();
+    for f in ["wipe.yaml", "fig2.yaml"] {
+        let text = std::fs::read_to_string(format!("{}/diagrams/{f}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        std::fs::write(folder.join(f), text).unwrap();
+    }
+}
+
+/// Runs `binary` (an installed copy) on `jobs/wipe.yaml` from the sibling folder `elsewhere`:
+/// the subsystem file resolves against the diagram's folder, not the working folder, and the
+/// robot's URDF is the built-in one.
+fn run_installed(binary: &std::path::Path, root: &std::path::Path) {
+    copy_wipe(&root.join("jobs"));
+    let elsewhere = root.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let out = Command::new(binary)
+        .current_dir(&elsewhere)
+        .args(["run", "../jobs/wipe.yaml", "--duration", "0.2", "--out", "runs"])
+        .output()
+        .unwrap();
+    // 3: the run ended but a check of the diagram failed (0.2 s do not take over)
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = elsewhere.join("runs/wipe.mcap");
+    let rec = pa_graph_engine::record::read(&file).unwrap();
+    assert_eq!(rec.series("/robot/p").unwrap().len(), 20);
+    let meta = pa_graph_engine::record::read_metadata(&file, pa_graph::provenance::META_NAME).unwrap().unwrap();
+    // the subsystem file read is the copy beside the diagram
+    let files: std::collections::BTreeMap<String, String> = serde_json::from_str(&meta["subsystem_files"]).unwrap();
+    let (path, text) = files.iter().next().expect("fig2.yaml recorded");
+    assert!(path.ends_with("jobs/fig2.yaml"), "{path}");
+    assert_eq!(text, &std::fs::read_to_string(root.join("jobs/fig2.yaml")).unwrap());
+    assert!(meta["blocks"].contains("builtin:kuka_lwr4plus"));
+}
+
+/// The built binary copied out of the repository (what `cargo install` puts in `~/.cargo/bin`)
+/// runs a copied wipe.yaml from a folder that is neither the repository nor the diagram's.
+#[test]
+fn a_binary_copied_out_of_the_repository_runs_a_copied_wipe_from_another_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let bin = root.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let binary = bin.join("pa-graph");
+    std::fs::copy(env!("CARGO_BIN_EXE_pa-graph"), &binary).unwrap();
+    run_installed(&binary, root.path());
+}
+
+/// The same through a real `cargo install --path . --root <tmp>`. Ignored by default: it builds
+/// the workspace again in its own target folder (minutes). Run it with
+/// `cargo test --release --test portable -- --ignored`; set `PA_GRAPH_INSTALL_TARGET_DIR` to a
+/// target folder to reuse (not the one `cargo test` is using).
+#[test]
+#[ignore = "builds the workspace again (minutes): cargo test --release --test portable -- --ignored"]
+fn cargo_install_then_the_installed_binary_runs_a_copied_wipe_from_another_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let target = std::env::var("PA_GRAPH_INSTALL_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|_| root.path().join("target"));
+    let install = root.path().join("install");
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(["install", "--locked", "--path", env!("CARGO_MANIFEST_DIR"), "--root"])
+        .arg(&install)
+        .arg("--target-dir")
+        .arg(&target)
+        .status()
+        .unwrap();
+    assert!(status.success(), "cargo install failed");
+    run_installed(&install.join("bin/pa-graph"), root.path());
+}

@@ -63,6 +63,14 @@ pub trait Block: Send {
     fn lower(&self) -> Option<Lowered> {
         None
     }
+
+    /// Checks, before tick 0, that the block can run ticks at times `0..=t_last` (s): a block
+    /// that reads a file refuses a run outside the times the file holds, saying which times
+    /// it holds and which the run needs. Called at build time only; the default accepts any.
+    fn check_times(&self, t_last: f64) -> Result<(), String> {
+        let _ = t_last;
+        Ok(())
+    }
 }
 
 /// What a block constructor may know about the diagram it is built into.

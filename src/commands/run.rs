@@ -64,15 +64,19 @@ pub fn run(
             return Err(format!("error: --duration must be a finite number of seconds > 0, got {s:?}"));
         }
         pa_graph_engine::limits::ticks(s, sim.diagram().rate_hz).map_err(|e| format!("error: --duration: {e}"))?;
+        // e.g. an `mcap_source` whose file does not hold the longer run's times
+        diagram::check_times(sim.diagram(), s)
+            .map_err(|e| super::show(&e.help(format!("the run's length is `--duration {s}`")), json))?;
         sim.set_duration(s);
     }
     let _server = match &serve.live {
         Some(addr) => Some(super::live::serve(addr, &mut extras)?),
         None => None,
     };
-    sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
+    // Installed before the file is created: once it exists, a SIGINT finalises it.
     let interrupt = crate::interrupt::Interrupt::install()
         .map_err(|e| format!("error: cannot install the SIGINT/SIGTERM handlers: {e}"))?;
+    sim.record_to_with(&path, extras).map_err(|e| format!("error: {e}"))?;
     let bar = progress(&sim);
     let mut pacer = serve.realtime.then(|| super::realtime::Pacer::new(1.0 / sim.diagram().rate_hz, sim.ticks_total()));
     let chunk = if pacer.is_some() { 1 } else { (sim.diagram().rate_hz / 10.0).ceil().max(1.0) as u64 };

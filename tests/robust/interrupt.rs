@@ -89,3 +89,60 @@ fn recover_refuses_a_file_that_is_not_mcap() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not an MCAP file"));
 }
+
+/// Starts a wipe run whose every 100-tick batch takes a long time (the most sub-steps the
+/// robot allows), and waits until its recording exists: the handlers are installed by then.
+fn start_slow_wipe(dir: &Path) -> Child {
+    let child = command()
+        .args(["run", s(&crate::common::repo("diagrams/wipe.yaml")), "--out", s(dir)])
+        .args(["--set", &format!("robot.substeps={}", pa_graph_engine::limits::MAX_SUBSTEPS)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !dir.join("wipe.mcap").exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "no recording created within 60 s");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(200)); // into the tick loop
+    child
+}
+
+/// Sends SIGINT once (`twice == false`) or twice 50 ms apart; returns the time from the last
+/// signal to the exit, the exit code and stderr.
+fn interrupt_slow_run(twice: bool) -> (Duration, Option<i32>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = start_slow_wipe(dir.path());
+    send(&child, "SIGINT");
+    if twice {
+        std::thread::sleep(Duration::from_millis(50));
+        send(&child, "SIGINT");
+    }
+    let sent = Instant::now();
+    let status = child.wait().unwrap();
+    let waited = sent.elapsed();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    (waited, status.code(), err)
+}
+
+#[test]
+fn a_second_sigint_while_the_first_is_handled_aborts_at_once() {
+    // The premise: one SIGINT is handled at the end of the batch of ticks under way, which
+    // takes a while here, then the run finalises its file and says so.
+    let (once, code, err) = interrupt_slow_run(false);
+    assert_eq!(code, Some(130), "{err}");
+    assert!(err.contains("interrupted by SIGINT"), "{err}");
+    assert!(once > Duration::from_millis(150), "one SIGINT took only {once:?}: too fast to test a second one");
+    // A second SIGINT 50 ms later, still within that batch: the process ends at once, without
+    // waiting for the batch or finalising.
+    let (twice, code, err) = interrupt_slow_run(true);
+    assert_eq!(code, Some(130), "{err}");
+    assert!(!err.contains("interrupted by"), "the second SIGINT waited for the first to be handled: {err}");
+    assert!(
+        twice < Duration::from_millis(100).max(once / 2),
+        "the second SIGINT took {twice:?} to end the run (one: {once:?})"
+    );
+    eprintln!("one SIGINT: exit {once:?} after it; a second 50 ms later: exit {twice:?} after it");
+}

@@ -9,8 +9,10 @@
 //! Time: the file time of tick time `t` is `t + offset` from the file's first message (of any
 //! topic, so several sources of one file stay aligned). With `loop`, the topic repeats with the
 //! period of its span plus one mean sample interval. Outside the topic's samples (before the
-//! first, after the last) the output is NaN, which stops the run with an error naming this
-//! block and the time: the diagram asked for time the file does not hold.
+//! first, after the last) the output would be NaN: before tick 0 the diagram's loader (and
+//! `run` for a `--duration`) refuses a run whose ticks, shifted by `offset`, leave the topic's
+//! times, naming this block, the file, the times the topic holds and the times the run needs
+//! ([`Block::check_times`]). Should a tick still fall outside, the NaN stops the run there.
 //!
 //! | port | dir | type | meaning |
 //! |---|---|---|---|
@@ -69,6 +71,9 @@ pub struct McapSource {
     ty: PortType,
     offset_ns: i64,
     looped: bool,
+    /// The file (absolute path) and topic, for messages.
+    file: String,
+    topic: String,
 }
 
 /// The numbers at `path` of `msg` appended to `out`, or why not.
@@ -193,7 +198,8 @@ impl BlockKind for McapSource {
         let shown = std::path::absolute(&path).unwrap_or(path.clone()).display().to_string();
         let bytes = std::fs::read(&path).map_err(|e| ParamError::new("file", format!("cannot read `{shown}`: {e}")))?;
         let track = read_track(&bytes, &shown, &p.topic, &p.fields, ty)?;
-        Ok(Self { track, how, ty, offset_ns: (p.offset * 1e9).round() as i64, looped: p.r#loop })
+        let offset_ns = (p.offset * 1e9).round() as i64;
+        Ok(Self { track, how, ty, offset_ns, looped: p.r#loop, file: shown, topic: p.topic })
     }
 }
 
@@ -221,6 +227,37 @@ impl Block for McapSource {
 
     fn outputs(&self) -> Vec<OutputPort> {
         vec![OutputPort::new("y", self.ty, "", "the topic's value at t (NaN outside the file)")]
+    }
+
+    fn check_times(&self, t_last: f64) -> Result<(), String> {
+        if self.looped {
+            return Ok(());
+        }
+        let (first, last) = (self.track.first(), self.track.last());
+        let (from, to) = (self.file_time(0.0), self.file_time(t_last));
+        if first <= from && to <= last {
+            return Ok(());
+        }
+        let s = |ns: i64| ns as f64 / 1e9;
+        let help = if last - first >= to - from {
+            format!("an `offset` from {} s to {} s fits", s(first), s(last - (to - from)))
+        } else {
+            format!(
+                "the run's ticks span {t_last} s, the topic only {} s: shorten the run (`duration`) or set `loop: true`",
+                s(last - first)
+            )
+        };
+        Err(format!(
+            "`{}` holds `{}` from {} s to {} s (file time, from its first message), the run needs {} s to {} s \
+             (offset {} s + tick times 0 s to {t_last} s); {help}",
+            self.file,
+            self.topic,
+            s(first),
+            s(last),
+            s(from),
+            s(to),
+            s(self.offset_ns)
+        ))
     }
 
     fn output(&mut self, tick: &Tick, _u: &Inputs, y: &mut Outputs) {

@@ -237,6 +237,7 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
         record,
         plots: top.get("plots").cloned().unwrap_or(Value::Null),
         metrics,
+        subsystem_files: Default::default(),
     })
 }
 

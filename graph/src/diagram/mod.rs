@@ -92,6 +92,8 @@ pub struct Diagram {
     pub plots: serde_yaml::Value,
     /// The `metrics:` and `checks:`, compiled (plus any [`Criteria`] added).
     pub metrics: Metrics,
+    /// The text of every subsystem file it loaded, by resolved path ([`subsystem::Files`]).
+    pub subsystem_files: subsystem::Files,
 }
 
 impl Diagram {
@@ -148,7 +150,21 @@ pub fn load_str(
     registry: &Registry,
     overrides: &[Override],
 ) -> Result<Diagram, DiagramError> {
-    load_checked(text, file, base_dir, registry, overrides).map_err(|e| blame_overrides(e, overrides))
+    load_str_with(text, file, base_dir, registry, overrides, None)
+}
+
+/// Like [`load_str`], with the subsystem files' texts taken from `files` where it holds their
+/// resolved path (the others are read from disk): a rerun from a recording uses the texts it
+/// recorded, whatever the files hold now.
+pub fn load_str_with(
+    text: &str,
+    file: &str,
+    base_dir: &Path,
+    registry: &Registry,
+    overrides: &[Override],
+    files: Option<&subsystem::Files>,
+) -> Result<Diagram, DiagramError> {
+    load_checked(text, file, base_dir, registry, overrides, files).map_err(|e| blame_overrides(e, overrides))
 }
 
 /// The error with its position inside the `--set` value it is about, and no field longer than
@@ -172,6 +188,7 @@ fn load_checked(
     base_dir: &Path,
     registry: &Registry,
     overrides: &[Override],
+    files: Option<&subsystem::Files>,
 ) -> Result<Diagram, DiagramError> {
     // A byte-order mark (editors on Windows write one) is not part of the YAML.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -222,7 +239,8 @@ fn load_checked(
         o.apply(&mut root)?;
     }
     let mut origins = subsystem::Origins::new();
-    subsystem::expand(&mut root, file, &marks, base_dir, &mut origins)?;
+    let mut sources = subsystem::Sources { given: files, read: subsystem::Files::new() };
+    subsystem::expand(&mut root, file, &marks, base_dir, &mut origins, &mut sources)?;
     for o in inner {
         o.apply(&mut root)?;
         let label = o.label();
@@ -232,9 +250,44 @@ fn load_checked(
         }
     }
     let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir, origins: &origins };
-    let d = build::build(&src, &root, registry)?;
+    let mut d = build::build(&src, &root, registry)?;
     check_limits(&d, file, &marks)?;
+    check_times_with(&d, d.duration_s, |name, msg| src.err(ErrorKind::BadParam, &format!("blocks/{name}"), msg))?;
+    d.subsystem_files = sources.read;
     Ok(d)
+}
+
+/// Every block's [`Block::check_times`] for a run of `duration_s` (e.g. a `--duration` other than
+/// the diagram's): the first refusal, naming the block. [`load_str`] checks the diagram's own
+/// duration.
+///
+/// [`Block::check_times`]: crate::Block::check_times
+pub fn check_times(d: &Diagram, duration_s: f64) -> Result<(), DiagramError> {
+    check_times_with(d, duration_s, |name, msg| {
+        let at = d.blocks.iter().find(|b| b.name == name).map(|b| b.pos);
+        let e = DiagramError::new(ErrorKind::BadParam, &d.file, msg);
+        match at {
+            // a flattened subsystem block's position is in another file: none then
+            Some(p) if d.subsystem_files.is_empty() => e.at(p),
+            _ => e,
+        }
+    })
+}
+
+fn check_times_with(
+    d: &Diagram,
+    duration_s: f64,
+    err: impl Fn(&str, String) -> DiagramError,
+) -> Result<(), DiagramError> {
+    // the last tick's time, as the simulation computes it (`Tick::new`)
+    let ticks = (duration_s * d.rate_hz).round() as u64;
+    let t_last = ticks.saturating_sub(1) as f64 * (1.0 / d.rate_hz);
+    for b in &d.blocks {
+        if let Err(m) = b.block.check_times(t_last) {
+            return Err(err(&b.name, format!("block `{}` ({}): {m}", b.name, b.kind)).block(&b.name));
+        }
+    }
+    Ok(())
 }
 
 /// A YAML error serde gives without a position: a second document is the usual one (a `---` or

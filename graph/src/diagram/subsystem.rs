@@ -53,6 +53,19 @@ pub struct Origin {
 /// Origins of flattened blocks, by their name in the flattened diagram.
 pub type Origins = BTreeMap<String, Origin>;
 
+/// Subsystem files' texts by their path as resolved (the using file's folder joined with its
+/// `file:`), e.g. `/home/me/diagrams/fig2.yaml`.
+pub type Files = BTreeMap<String, String>;
+
+/// Where subsystem files are read from, and what was read.
+#[derive(Debug, Default)]
+pub struct Sources<'a> {
+    /// Texts to use instead of reading the file (a rerun from a recording's provenance).
+    pub given: Option<&'a Files>,
+    /// Every subsystem file the diagram loaded, with the text used.
+    pub read: Files,
+}
+
 /// True if `root` has a block `name` of kind `subsystem`.
 pub fn is_use(root: &Value, name: &str) -> bool {
     root.get("blocks").and_then(|b| b.get(name)).and_then(|b| b.get("kind")).and_then(Value::as_str) == Some(KIND)
@@ -77,15 +90,17 @@ fn s(k: &Value) -> String {
 }
 
 /// Replaces every subsystem use in `root` (the diagram `file`, marked `marks`, in
-/// `base_dir`) by its blocks; records where each flattened block came from.
+/// `base_dir`) by its blocks; records where each flattened block came from, and in `sources`
+/// the text of every subsystem file used (taken from `sources.given` when it holds the path).
 pub fn expand(
     root: &mut Value,
     file: &str,
     marks: &Marks,
     base_dir: &Path,
     origins: &mut Origins,
+    sources: &mut Sources,
 ) -> Result<(), DiagramError> {
-    expand_in(root, &Ctx { file, marks }, base_dir, &mut vec![PathBuf::from(file)], origins)
+    expand_in(root, &Ctx { file, marks }, base_dir, &mut vec![PathBuf::from(file)], origins, sources)
 }
 
 fn expand_in(
@@ -94,6 +109,7 @@ fn expand_in(
     base_dir: &Path,
     stack: &mut Vec<PathBuf>,
     origins: &mut Origins,
+    sources: &mut Sources,
 ) -> Result<(), DiagramError> {
     let Some(blocks) = root.get("blocks").and_then(Value::as_mapping) else { return Ok(()) };
     if !blocks.values().any(|b| b.get("kind").and_then(Value::as_str) == Some(KIND)) {
@@ -109,7 +125,7 @@ fn expand_in(
             insert(&mut out, &name, spec.clone(), cx, &format!("blocks/{name}"), &mut errs);
             continue;
         }
-        match inline(&name, spec, cx, base_dir, stack, origins) {
+        match inline(&name, spec, cx, base_dir, stack, origins, sources) {
             Ok((inner, outs)) => {
                 for (n, b) in inner {
                     insert(&mut out, &n, b, cx, &format!("blocks/{name}"), &mut errs);
@@ -209,6 +225,7 @@ fn inline(
     base_dir: &Path,
     stack: &mut Vec<PathBuf>,
     origins: &mut Origins,
+    sources: &mut Sources,
 ) -> Result<Inlined, DiagramError> {
     let path = format!("blocks/{name}");
     let at_use = |kind, p: &str, msg: String| cx.err(kind, p, msg).block(name);
@@ -238,13 +255,17 @@ fn inline(
         ));
     }
     let inner_file = inner_path.display().to_string();
-    let text = std::fs::read_to_string(&inner_path).map_err(|e| {
-        at_use(
-            ErrorKind::MissingFile,
-            &format!("{path}/file"),
-            format!("subsystem `{name}`: cannot read `{inner_file}`: {e}"),
-        )
-    })?;
+    let text = match sources.given.and_then(|g| g.get(&inner_file)) {
+        Some(t) => t.clone(),
+        None => std::fs::read_to_string(&inner_path).map_err(|e| {
+            at_use(
+                ErrorKind::MissingFile,
+                &format!("{path}/file"),
+                format!("subsystem `{name}`: cannot read `{inner_file}`: {e}"),
+            )
+        })?,
+    };
+    sources.read.insert(inner_file.clone(), text.clone());
     let text = text.trim_start_matches('\u{feff}');
     let marks = Rc::new(mark(text).map_err(|e| {
         let kind = if e.path.is_some() { ErrorKind::DuplicateName } else { ErrorKind::Syntax };
@@ -256,7 +277,7 @@ fn inline(
     let inner_base = inner_path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut inner_origins = Origins::new();
     stack.push(canon);
-    let nested = expand_in(&mut root, &icx, &inner_base, stack, &mut inner_origins);
+    let nested = expand_in(&mut root, &icx, &inner_base, stack, &mut inner_origins, sources);
     stack.pop();
     nested?;
     let top = root.as_mapping().cloned().unwrap_or_default();

@@ -122,6 +122,8 @@ fn matches(pattern: &str, name: &str) -> bool {
 
 /// Runs one scenario into its recording, measuring it online.
 fn run_one(s: &Scenario, d: pa_graph_engine::Diagram, of: usize, out: &Path, bar: &ProgressBar) -> Result<Row, String> {
+    // e.g. an `mcap_source` whose file does not hold the scenario's times
+    pa_graph_engine::diagram::check_times(&d, s.duration).map_err(|e| format!("scenario {}: {e}", s.name))?;
     let mut sim = Simulation::new(d);
     sim.set_duration(s.duration);
     let path = out.join(format!("{}.mcap", s.name));

@@ -115,3 +115,30 @@ fn bad_files_topics_and_fields_fail_clearly() {
     let e = build(&ctx, "{topic: /a/y}").err().unwrap();
     assert_eq!(e.param.as_deref(), Some("file"));
 }
+
+#[test]
+fn a_run_outside_the_topics_times_is_refused_before_tick_0_with_the_times() {
+    let (dir, ctx) = fixture();
+    let file = dir.path().join("demo.mcap").display().to_string();
+    // `/a/y`: 0 to 39 ms. Ticks up to 39 ms fit, 40 ms do not.
+    let src = build(&ctx, "{file: demo.mcap, topic: /a/y}").unwrap();
+    assert_eq!(src.check_times(0.039), Ok(()));
+    let e = src.check_times(0.040).unwrap_err();
+    for part in [&file, "`/a/y`", "from 0 s to 0.039 s", "needs 0 s to 0.04 s", "shorten the run", "loop: true"] {
+        assert!(e.contains(part), "`{part}` not in: {e}");
+    }
+    // `/hand/pose` starts 2 ms after the file's first message: t = 0 is before it.
+    let src = build(&ctx, "{file: demo.mcap, topic: /hand/pose, fields: [position.x]}").unwrap();
+    let e = src.check_times(0.010).unwrap_err();
+    assert!(e.contains("from 0.002 s to 0.037 s") && e.contains("needs 0 s to 0.01 s"), "{e}");
+    assert!(e.contains("an `offset` from 0.002 s to 0.027 s fits"), "{e}");
+    let fits = build(&ctx, "{file: demo.mcap, topic: /hand/pose, fields: [position.x], offset: 0.027}").unwrap();
+    assert_eq!(fits.check_times(0.010), Ok(()));
+    // An offset past the end.
+    let late = build(&ctx, "{file: demo.mcap, topic: /a/y, offset: 0.05}").unwrap();
+    let e = late.check_times(0.0).unwrap_err();
+    assert!(e.contains("needs 0.05 s to 0.05 s") && e.contains("offset 0.05 s"), "{e}");
+    // Looped: any time.
+    let looped = build(&ctx, "{file: demo.mcap, topic: /a/y, loop: true, offset: 0.05}").unwrap();
+    assert_eq!(looped.check_times(100.0), Ok(()));
+}
