@@ -8,8 +8,10 @@
 //! m v̇ = F_τ + F_c + F_h - d v          ṗ = v
 //! I ω̇ = T_τ + T_h - d ω                Q̇ = ½ [ω; 0] ⊗ Q
 //! ```
-//! where `[F_τ; T_τ]` are the first six entries of `tau` and `F_c` the penalty contact of
-//! [`Surface`] (as `robot`). The joint-space view the controllers and the momentum observer
+//! where `[F_τ; T_τ]` are the first six entries of `tau`, `F_c` the penalty contact of
+//! [`Surface`] (as `robot`), and `F_h`, `T_h` the person's force and torque plus the
+//! `disturbance` wrench `[F_d; T_d]` (as `robot`: `F_d` at the tip, which is also the
+//! handle here, so no lever arm; all zeros adds nothing). The joint-space view the controllers and the momentum observer
 //! read is `J = [I6 0]`, `M = blockdiag(m I3, I I3, m_e I)`, `C^T q̇ = 0`: the `joints - 6`
 //! extra coordinates are decoupled unit masses (`m_e` = 1 kg) with the same damping, moved
 //! only by their own torque (the controllers' null-space terms), so a diagram wired for the
@@ -22,7 +24,7 @@
 //!
 //! # Ports
 //! The `robot` block's (`pa-graph blocks point_mass`): `tau`, `F_h`, `normal`, `point`,
-//! `material`, `T_h` in (state); `q`, `qdot`, `p`, `quat`, `v`, `w`, `J`, `M`, `ctqd`,
+//! `material`, `T_h`, `disturbance` in (state); `q`, `qdot`, `p`, `quat`, `v`, `w`, `J`, `M`, `ctqd`,
 //! `tau_applied`, `F_contact`, `handle_p`, `handle_v`, `limit` out. The person holds the
 //! tool at its tip: `handle_p = p`, `handle_v = v`.
 //!
@@ -129,6 +131,7 @@ const NORMAL: usize = 2;
 const POINT: usize = 3;
 const MATERIAL: usize = 4;
 const T_H: usize = 5;
+const DISTURBANCE: usize = 6;
 
 impl BlockKind for PointMass {
     const KIND: &'static str = "point_mass";
@@ -180,6 +183,12 @@ impl Block for PointMass {
                 "[stiffness N/m, damping N s/m, friction, v_eps m/s]",
             ),
             InputPort::state("T_h", PortType::Vec3, "N m", "the person's torque on the tool, base frame"),
+            InputPort::state(
+                "disturbance",
+                PortType::Vec6,
+                "N, N m",
+                "external wrench [F; T] on the tool, force at the tip, base frame",
+            ),
         ]
     }
 
@@ -245,7 +254,14 @@ impl Block for PointMass {
         let surface = Surface::from_signals(u.slice(NORMAL), u.slice(POINT), u.slice(MATERIAL));
         let finite = |v: Vector3<f64>| if v.iter().all(|x| x.is_finite()) { v } else { Vector3::zeros() };
         let tau = u.slice(TAU);
-        self.sim.step(tick.dt, tau, &finite(u.vec3(F_H)), &finite(u.vec3(T_H)), &surface);
+        // the disturbance [F_d; T_d] acts at the tip, which is the handle: added to F_h, T_h
+        let w = u.slice(DISTURBANCE);
+        let (f_d, t_d) = if w.iter().all(|x| x.is_finite()) {
+            (Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]))
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+        self.sim.step(tick.dt, tau, &(finite(u.vec3(F_H)) + f_d), &(finite(u.vec3(T_H)) + t_d), &surface);
     }
 }
 
@@ -292,6 +308,18 @@ mod tests {
         assert_eq!(h.get("J")[0], 1.0);
         assert_eq!(h.get("M")[0], 3.0);
         assert_eq!(h.get("M")[48], 1.0);
+    }
+
+    #[test]
+    fn the_disturbance_pushes_it_as_the_persons_force_does() {
+        let mut a = Harness::with_defaults::<PointMass>(0.001);
+        let mut b = Harness::with_defaults::<PointMass>(0.001);
+        a.set("disturbance", &[1.0, -2.0, 0.5, 0.01, 0.02, -0.03]).run(200);
+        b.set_vec3("F_h", Vector3::new(1.0, -2.0, 0.5)).set_vec3("T_h", Vector3::new(0.01, 0.02, -0.03)).run(200);
+        assert!(a.vec3("v").norm() > 0.05, "{}", a.vec3("v"));
+        assert_eq!(a.get("p"), b.get("p"));
+        assert_eq!(a.get("w"), b.get("w"));
+        assert_eq!(a.get("quat"), b.get("quat"));
     }
 
     #[test]
