@@ -183,7 +183,14 @@ fn common_mistakes_get_hints() {
         Some("tau"),
         &["must be a number or a list of numbers, got `fast`"],
     );
-    expect("mistake_units.yaml", ErrorKind::UnitMismatch, Some(12), Some("normal"), Some("F_c"), &["[N]", "[m]"]);
+    expect(
+        "mistake_units.yaml",
+        ErrorKind::UnitMismatch,
+        Some(12),
+        Some("normal"),
+        Some("F_c"),
+        &["[N]", "[m]", "`unit_convert`", "from: \"m\", to: \"N\""],
+    );
     expect(
         "syntax.yaml",
         ErrorKind::Syntax,
@@ -247,4 +254,23 @@ fn metric_names_an_unknown_port() {
         .output()
         .unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("no output `yy`"));
+}
+
+#[test]
+fn the_unit_mismatchs_help_is_a_fix_that_loads() {
+    // the help's `unit_convert` between the two ports: the same diagram then loads
+    let text = std::fs::read_to_string(broken("mistake_units.yaml")).unwrap();
+    let wire = "F_c: surface.point";
+    assert!(text.contains(wire));
+    let fixed = text.replace(wire, "F_c: conv.y")
+        + "  conv:\n    kind: unit_convert\n    params: {from: m, to: N, k: 2000.0, type: vec3}\n    inputs: {u: surface.point}\n";
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fixed.yaml");
+    std::fs::write(&path, &fixed).unwrap();
+    load_file(&path, &pa_graph_blocks::registry(), &[]).unwrap_or_else(|e| panic!("{e}\n{fixed}"));
+    // and a `unit_convert` that declares the wrong unit is itself a mismatch
+    std::fs::write(&path, fixed.replace("from: m,", "from: mm,")).unwrap();
+    let err = load_file(&path, &pa_graph_blocks::registry(), &[]).err().expect("a unit mismatch");
+    assert_eq!(err.kind, ErrorKind::UnitMismatch, "{err}");
+    assert!(err.to_string().contains("is in [mm] but `surface.point` is in [m]"), "{err}");
 }

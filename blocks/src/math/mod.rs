@@ -1,7 +1,7 @@
 //! Generic math and signal blocks, one per file.
 //!
 //! Sources: [`constant`], [`step`], [`sine`], [`noise`]. Element-wise
-//! arithmetic: [`gain`], [`sum`], [`product`], [`saturation`], [`norm`].
+//! arithmetic: [`gain`], [`unit_convert`] (a gain between declared units), [`sum`], [`product`], [`saturation`], [`norm`].
 //! Dynamics: [`delay`] (z^-1), [`integrator`], [`lowpass`], [`derivative`].
 //! Wiring: [`mux`], [`demux`].
 //!
@@ -29,6 +29,7 @@ pub mod signal_type;
 pub mod sine;
 pub mod step;
 pub mod sum;
+pub mod unit_convert;
 
 /// Registers the math blocks.
 pub fn register(r: &mut Registry) {
@@ -47,4 +48,5 @@ pub fn register(r: &mut Registry) {
     r.add::<sine::SineBlock>();
     r.add::<step::Step>();
     r.add::<sum::Sum>();
+    r.add::<unit_convert::UnitConvert>();
 }

@@ -446,8 +446,9 @@ fn connect(
                         .block(&b.name)
                         .port(&port)
                         .help(format!(
-                            "wire a signal in [{}], or convert it on purpose with a `gain` (its ports take any unit)",
-                            i.unit
+                            "wire a signal in [{}], or convert it on purpose with a `unit_convert` block: \
+                             `{{kind: unit_convert, params: {{from: \"{}\", to: \"{}\", k: <{} per {}>}}}}`",
+                            i.unit, o.unit, i.unit, i.unit, o.unit
                         )),
                     );
                     continue;
