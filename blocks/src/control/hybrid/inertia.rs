@@ -77,7 +77,8 @@ impl TaskInertia {
             self.l.fill(0.0);
             for i in 0..n {
                 let d = m[i + n * i];
-                self.l[i + n * i] = if d > 0.0 && d.is_finite() { d.sqrt() } else { 1.0 };
+                // The factor's diagonal holds 1 / L_ii (see `cholesky`).
+                self.l[i + n * i] = if d > 0.0 && d.is_finite() { 1.0 / d.sqrt() } else { 1.0 };
             }
         }
         // M^{-1} J^T, column c = M^{-1} (row c of J).

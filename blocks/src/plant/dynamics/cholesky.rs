@@ -9,9 +9,14 @@
 //! dynamic `Cholesky` + solve at 7 joints on the project's machine;
 //! `benches/dynamics.rs`), and any other size to the same body with the size as a
 //! variable. Every size computes the same operations in the same order (bit-identical).
+//!
+//! **The factor's diagonal holds `1 / L_ii`**, not `L_ii`: the solves multiply by it
+//! instead of dividing, which takes the division's latency (13 cycles against 3 on
+//! this machine's cores) out of their dependency chains. [`diagonal`] gives `L_ii`.
 
 /// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower
-/// triangle, `m = L L^T`. Returns false if `m` is not numerically positive definite.
+/// triangle, `m = L L^T`, the diagonal as `1 / L_ii`. Returns false if `m` is not
+/// numerically positive definite.
 #[inline(always)]
 fn factor_n(m: &mut [f64], n: usize) -> bool {
     for j in 0..n {
@@ -22,14 +27,14 @@ fn factor_n(m: &mut [f64], n: usize) -> bool {
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        let djj = d.sqrt();
-        m[j + n * j] = djj;
+        let inv = 1.0 / d.sqrt();
+        m[j + n * j] = inv;
         for i in j + 1..n {
             let mut s = m[i + n * j];
             for k in 0..j {
                 s -= m[i + n * k] * m[j + n * k];
             }
-            m[i + n * j] = s / djj;
+            m[i + n * j] = s * inv;
         }
     }
     true
@@ -43,7 +48,7 @@ fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
         for k in 0..i {
             s -= l[i + n * k] * b[k];
         }
-        b[i] = s / l[i + n * i];
+        b[i] = s * l[i + n * i];
     }
 }
 
@@ -55,7 +60,7 @@ fn backward_n(l: &[f64], n: usize, b: &mut [f64]) {
         for k in i + 1..n {
             s -= l[k + n * i] * b[k];
         }
-        b[i] = s / l[i + n * i];
+        b[i] = s * l[i + n * i];
     }
 }
 
@@ -91,7 +96,8 @@ pub mod fixed {
 }
 
 /// Factors the symmetric `n x n` matrix `m` (column-major, lower triangle read) into
-/// its lower triangle, `m = L L^T` (the upper triangle is left as it was). Returns
+/// its lower triangle, `m = L L^T`, the diagonal as `1 / L_ii` (the upper triangle is
+/// left as it was). Returns
 /// false (and leaves `m` partly factored) if `m` is not numerically positive definite.
 pub fn factor(m: &mut [f64], n: usize) -> bool {
     match n {
@@ -122,7 +128,8 @@ pub fn solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
-/// Factors `m` (`n x n`, column-major, overwritten by `L` in its lower triangle) and
+/// Factors `m` (`n x n`, column-major, overwritten by `L` in its lower triangle, the
+/// diagonal as `1 / L_ii`) and
 /// solves `M x = b` in place. Returns false (and leaves `b` partly solved) if `m` is
 /// not numerically positive definite.
 pub fn factor_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
@@ -137,6 +144,11 @@ pub fn factor_solve(m: &mut [f64], n: usize, b: &mut [f64]) -> bool {
             }
         }
     }
+}
+
+/// `L_ii` of a factor from [`factor`] or [`factor_solve`] (its diagonal holds `1 / L_ii`).
+pub fn diagonal(l: &[f64], n: usize, i: usize) -> f64 {
+    1.0 / l[i + n * i]
 }
 
 #[cfg(test)]
@@ -159,7 +171,10 @@ mod tests {
             assert!(factor_solve(f.as_mut_slice(), n, x.as_mut_slice()));
             assert!((&x - &reference).norm() < 1e-12 * reference.norm(), "n = {n}");
             // The factor: L L^T = M, and forward() solves with L.
-            let l = f.lower_triangle();
+            let mut l = f.lower_triangle();
+            for i in 0..n {
+                l[(i, i)] = diagonal(f.as_slice(), n, i);
+            }
             assert!((&l * l.transpose() - &m).norm() < 1e-12 * m.norm());
             let mut y = b.clone();
             forward(f.as_slice(), n, y.as_mut_slice());
