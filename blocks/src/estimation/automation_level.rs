@@ -279,12 +279,13 @@ mod tests {
         Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { kappa0, ..printed() }, DT)
     }
 
-    /// The defaults: the pressing force (along n) does not count, the in-plane one does; on a
-    /// 1.5 cm circle lambda_1 shrinks to 0.75 cm, so a 0.5 cm error gives a bracket of 1/3.
+    /// With `force_in_plane` the pressing force (along n) does not count, the in-plane one
+    /// does (by default, as printed, both count); with the default `lambda_1_rel` a 1.5 cm
+    /// circle shrinks lambda_1 to 0.75 cm, so a 0.5 cm error gives a bracket of 1/3.
     #[test]
     fn pressing_does_not_count_and_lambda_1_follows_the_pattern_size() {
         let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
-        let p = AutomationLevelParams { kappa0: 0.5, ..Default::default() };
+        let p = AutomationLevelParams { kappa0: 0.5, force_in_plane: true, ..Default::default() };
         let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
         h.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0));
         let (r, w) = (0.015, TAU / 3.0);
@@ -301,6 +302,11 @@ mod tests {
         // 30 N in the plane makes it negative.
         h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0)).tick();
         assert!(h.output().f64("kappa_r") < 0.0);
+        // The default (printed |F_h|): 30 N of pressing makes it negative too.
+        let p = AutomationLevelParams { kappa0: 0.5, ..Default::default() };
+        let mut d = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        d.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0)).tick();
+        assert!(d.output().f64("kappa_r") < 0.0);
     }
 
     /// Analytic solution of eq. (4) with a constant bracket `a` before saturation.

@@ -565,18 +565,32 @@ mod tests {
         // (kernel smoothing bias ~1 %), except near the learning front where the weights froze.
         let p = PeriodicDmpParams { h: 75.0, ..Default::default() };
         let mut c = PeriodicDmpBlock::build(p, &BuildCtx { dt: DT, base_dir: ".".into() }).map(|b| b.core).unwrap();
+        // The learning front: learning runs 0.1 s (the filter's half window) behind the phase,
+        // and the kernels within 0.5 rad of it (4 kernel widths at h = 75) were still being
+        // refitted from their current visit when the training stopped. With the RLS memory a
+        // third of a period (module docs), those are fitted from part of one visit only.
         run(&mut c, 0.0, 12.0, W, circle, 0.0, false);
+        let front = c.phi() - 0.1 * W;
         let (r, a, b) = (0.1, 20.0, 5.0);
-        let mut sum = 0.0;
+        let (mut sum, mut n, mut sum_front, mut n_front) = (0.0, 0, 0.0, 0);
         for k in 0..100 {
             let phi = TAU * k as f64 / 100.0;
             let f = c.forcing(phi);
             let fx = r * (a * b - 1.0) * phi.cos() - r * a * phi.sin();
-            sum += (f[0] - fx).powi(2);
+            let d = (phi - front + TAU / 2.0).rem_euclid(TAU) - TAU / 2.0;
+            if d.abs() < 0.5 {
+                sum_front += (f[0] - fx).powi(2);
+                n_front += 1;
+            } else {
+                sum += (f[0] - fx).powi(2);
+                n += 1;
+            }
         }
-        let rms = (sum / 100.0).sqrt();
-        eprintln!("DMP forcing (h = 75) RMS error {rms:.4}");
-        assert!(rms < 0.2, "forcing RMS error {rms}");
+        let rms = (sum / n as f64).sqrt();
+        let rms_front = (sum_front / n_front as f64).sqrt();
+        eprintln!("DMP forcing (h = 75) RMS error {rms:.4} away from the front, {rms_front:.4} at it");
+        assert!(n >= 80, "{n} phases away from the front");
+        assert!(rms < 0.15, "forcing RMS error {rms}");
     }
 
     #[test]
