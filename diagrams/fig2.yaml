@@ -119,6 +119,7 @@ blocks:
       q: robot.q
       qdot: robot.qdot
       tank: tank.alpha
+      F_ext: observer.F_rob
   tank:
     kind: energy_tank
     inputs: {P_var: controller.P_var, P_diss: controller.P_diss}

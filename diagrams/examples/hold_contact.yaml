@@ -66,6 +66,9 @@ blocks:
         - [1.0, 0.0, 0.0]
         - [0.0, -0.9396926207859084, -0.3420201433256687]
         - [0.0, 0.3420201433256687, -0.9396926207859084]
+  F_ext:
+    kind: constant
+    params: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]}   # no estimate of the external wrench
   tank:
     kind: energy_tank
     inputs: {P_var: controller.P_var, P_diss: controller.P_diss}
@@ -88,6 +91,7 @@ blocks:
       q: robot.q
       qdot: robot.qdot
       tank: tank.alpha
+      F_ext: F_ext.y
 record:
   - robot.p
   - robot.quat

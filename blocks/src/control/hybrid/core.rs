@@ -50,17 +50,19 @@
 //! the surface the tool cannot move along `ñ = [n; 0]`, and the normal contact force is
 //! whatever keeps the normal acceleration zero: with `A = Λ^{-1} = J M^{-1} J^T`, a wrench
 //! `W` presses with `-ñ·A W / ñ·A ñ`, not `-ñ·W`. The in-plane spring and damper and the
-//! tangential forces on the tool (the surface's friction, measured by the sensor, and the
-//! joints' viscous friction `-d q̇` of the model, `joint_friction`) therefore press by the
-//! inertial coupling `A_nt`, at the pattern's frequency and at the DMP's kernel ripple.
-//! The controller removes that: with `w = A ñ`, `c = ñ·w`,
+//! external forces on the tool (the surface's friction, the person's hand) and the joints'
+//! viscous friction `-d q̇` (`joint_friction`) therefore press by the inertial coupling
+//! `A_nt`, at the pattern's frequency and at the DMP's kernel ripple. The controller removes
+//! that: with `w = A ñ`, `c = ñ·w`, `W_ext` the estimated external wrench (`F_ext`, the
+//! observer's `F_rob`) without its normal force,
 //!
 //! ```text
-//! W = W_m - ñ (w·W_m + κ (w·[P F̄_c; 0] + (M^{-1} J^T ñ)·τ_f)) / c + κ (I - U)[F; 0],
+//! W = W_m - ñ (w·W_m + κ (w·W_ext + (M^{-1} J^T ñ)·τ_f)) / c + κ (I - U)[F; 0],
 //! ```
 //!
-//! `W_m` the motion wrench of eq. (19): the normal force is then eq. (20)'s, whatever the
-//! motion and the friction (measured in README's deviations).
+//! `W_m` the motion wrench of eq. (19): at `κ = 1` the normal force is eq. (20)'s whatever
+//! the motion and the friction (measured in README's deviations); at `κ = 0` the robot is
+//! left free as before.
 //!
 use super::gains::k_max;
 use super::inertia::TaskInertia;
@@ -159,6 +161,9 @@ pub struct ControlInput<'a> {
     pub qdot: &'a [f64],
     /// Tank scale `alpha` of the variable stiffness (clamped to [0, 1]; 1 without a tank).
     pub tank: f64,
+    /// Estimated external wrench at the tip `[F; M]` (N, N m), the momentum observer's
+    /// `F_rob`: the surface's friction and the person's hand, decoupled from the normal force.
+    pub f_ext: Vector6<f64>,
 }
 
 /// The scalar and Cartesian outputs of one tick (the torque goes to a slice).
@@ -293,9 +298,9 @@ impl HybridCore {
     }
 
     /// The normal force that cancels the normal acceleration the wrench `w_m` and the
-    /// tangential forces cause (see the module docs): `(w·W_m, w·[F_t; 0] + y·τ_f) / c`,
+    /// tangential forces cause (see the module docs): `(w·W_m, w·W_ext + y·τ_f) / c`,
     /// with `w = A ñ`, `y = M^{-1} J^T ñ`, `c = ñ·A ñ`; `(0, 0)` if `c` is not positive.
-    fn normal_coupling(&mut self, u: &ControlInput, n_t: &Vector3<f64>, w_m: &Vector6<f64>, f_t: &Vector3<f64>) -> (f64, f64) {
+    fn normal_coupling(&mut self, u: &ControlInput, n_t: &Vector3<f64>, w_m: &Vector6<f64>, ext: &Vector6<f64>) -> (f64, f64) {
         let n = self.n;
         for (k, y) in self.minv_jt_n.iter_mut().enumerate() {
             *y = (0..3).map(|r| u.j[r + 6 * k] * n_t[r]).sum();
@@ -311,7 +316,7 @@ impl HybridCore {
         }
         let friction: f64 =
             (0..n).map(|k| -self.gains.joint_friction * u.qdot[k] * self.minv_jt_n[k]).sum();
-        let ext = w.fixed_rows::<3>(0).dot(f_t) + friction;
+        let ext = w.dot(ext) + friction;
         let (s_m, s_ext) = (w.dot(w_m) / c, ext / c);
         if s_m.is_finite() && s_ext.is_finite() {
             (s_m, s_ext)
@@ -388,8 +393,10 @@ impl HybridCore {
         if in_contact {
             // Decoupling: the motion wrench and the tangential forces press by A_nt.
             let n_t: Vector3<f64> = u.r.row(2).transpose();
-            let f_t = p_task * f_c_lp;
-            let (s_m, s_ext) = self.normal_coupling(u, &n_t, &wrench, &f_t);
+            // The external wrench but its normal force (the contact's, which is controlled).
+            let f_t = p_task * u.f_ext.fixed_rows::<3>(0);
+            let ext = Vector6::new(f_t[0], f_t[1], f_t[2], u.f_ext[3], u.f_ext[4], u.f_ext[5]);
+            let (s_m, s_ext) = self.normal_coupling(u, &n_t, &wrench, &ext);
             let s = s_m + kappa * s_ext;
             for i in 0..3 {
                 wrench[i] -= n_t[i] * s;

@@ -43,6 +43,7 @@ fn base_input<'a>(j: &'a [f64], m: &'a [f64], q: &'a [f64], qdot: &'a [f64]) -> 
         q,
         qdot,
         tank: 1.0,
+        f_ext: Vector6::zeros(),
     }
 }
 
@@ -403,13 +404,16 @@ fn decoupled_normal_force_ignores_the_motion_and_the_friction() {
     u.v = Vector3::new(0.05, 0.02, 0.0);
     u.f_ref = n * 10.0;
     u.f_c = -n * 10.0 + Vector3::new(-1.5, 0.7, 0.0); // pressing 10 N, with friction
+    // The observer's estimate: friction, a moment (of the person's hand), and the normal
+    // contact force, which the decoupling leaves alone.
+    u.f_ext = Vector6::new(-1.5, 0.7, 10.0, 0.2, -0.1, 0.05);
     let qdot = [0.05, 0.02, 0.0, 0.1, -0.2, 0.3];
     u.qdot = &qdot;
     let mut tau = [0.0; 6];
     core.output(&u, 0.001, &mut tau);
     let w = Vector6::from_column_slice(&tau);
-    // External wrench: the friction (tangential part of F_c) and the joint friction (J = I).
-    let ext = Vector6::new(-1.5, 0.7, 0.0, 0.0, 0.0, 0.0) - Vector6::from_column_slice(&qdot) * 0.4;
+    // External wrench but the normal contact force, and the joint friction (J = I).
+    let ext = Vector6::new(-1.5, 0.7, 0.0, 0.2, -0.1, 0.05) - Vector6::from_column_slice(&qdot) * 0.4;
     let a_inv = m.try_inverse().unwrap();
     let nn = Vector6::new(n[0], n[1], n[2], 0.0, 0.0, 0.0);
     let press = (nn.transpose() * a_inv * (w + ext))[0] / (nn.transpose() * a_inv * nn)[0];

@@ -47,6 +47,7 @@
 //! | `q` | in | `vector[n]` | rad | joint positions |
 //! | `qdot` | in | `vector[n]` | rad/s | joint velocities |
 //! | `tank` | in | `f64` | 1 | tank scale `alpha` of the stiffness (1 = no tank) |
+//! | `F_ext` | in | `vec6` | N, N m | estimated external wrench at the tip (observer.F_rob): its tangential force and moment are decoupled from the normal force |
 //! | `tau` | out | `vector[n]` | N m | commanded joint torque |
 //! | `P_var` | out | `f64` | W | power injected by the variable stiffness (last tick) |
 //! | `P_diss` | out | `f64` | W | power dissipated by the damping (last tick) |
@@ -147,6 +148,7 @@ const M: usize = 12;
 const Q: usize = 13;
 const QDOT: usize = 14;
 const TANK: usize = 15;
+const F_EXT: usize = 16;
 
 const TAU: usize = 0;
 const P_VAR: usize = 1;
@@ -172,6 +174,7 @@ fn control_input<'a>(u: &Inputs<'a>) -> ControlInput<'a> {
         q: u.slice(Q),
         qdot: u.slice(QDOT),
         tank: u.f64(TANK),
+        f_ext: u.vec6(F_EXT),
     }
 }
 
@@ -242,6 +245,7 @@ impl Block for HybridController {
             ft("q", PortType::Vector(n), "rad", "joint positions"),
             ft("qdot", PortType::Vector(n), "rad/s", "joint velocities"),
             ft("tank", PortType::F64, "1", "tank scale of the variable stiffness (1 without a tank)"),
+            ft("F_ext", PortType::Vec6, "N, N m", "estimated external wrench at the tip (observer F_rob)"),
         ]
     }
 
@@ -287,7 +291,7 @@ mod block_tests {
             names,
             [
                 "kappa", "p_ref", "v_ref", "F_ref", "n_c", "R", "F_c", "p", "quat", "v", "w", "J", "M", "q", "qdot",
-                "tank"
+                "tank", "F_ext"
             ]
         );
         assert!(h.input_ports().iter().all(|p| p.feedthrough));

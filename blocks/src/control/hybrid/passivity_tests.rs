@@ -99,6 +99,7 @@ fn simulate(tank_params: Option<&EnergyTankParams>, dt: f64, duration: f64) -> R
             q: &zeros,
             qdot: &zeros,
             tank: if with_tank { tank.alpha() } else { 1.0 },
+            f_ext: Vector6::zeros(),
         };
         let out = core.output(&u, dt, &mut tau);
 
