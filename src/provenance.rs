@@ -18,7 +18,7 @@
 //! and duration from this record and runs them again: the same binary gives a byte-identical
 //! file, even if the diagram's subsystem files have changed or gone since.
 
-use pa_graph_engine::diagram::{self, DiagramError, ErrorKind, Override};
+use pa_graph_engine::diagram::{self, DiagramError, Override};
 use pa_graph_engine::{record, Diagram, Registry};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -53,11 +53,8 @@ impl Config {
     /// The configuration of diagram file `path` with `--set`s `set` and a duration override.
     pub fn from_file(path: &Path, set: &[String], duration: Option<f64>) -> Result<Self, String> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            DiagramError::new(ErrorKind::MissingFile, &file, format!("cannot read the diagram: {e}"))
-                .help("check the path; diagrams live in `diagrams/`")
-                .to_string()
-        })?;
+        // the size limit, a located UTF-8 error: as `check` reads it
+        let text = diagram::read_text(path).map_err(|e| e.to_string())?;
         let parent = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let folder = std::path::absolute(&parent).unwrap_or(parent);
         Ok(Self { text, file, folder, set: set.to_vec(), duration, files: BTreeMap::new() })

@@ -97,3 +97,16 @@ fn plots_that_plot_would_refuse_are_refused_before_the_run() {
     refused(&pi_loop_with(dir.path(), "blocks:\n", &plots("../../fig4")), &[], &["plots:", "../../fig4"]);
     refused(&pi_loop_with(dir.path(), "blocks:\n", &plots(&"f".repeat(300))), &[], &["plots:", "300 bytes"]);
 }
+
+#[test]
+fn a_diagram_file_beyond_the_size_limit_is_refused_unread() {
+    let dir = tempfile::tempdir().unwrap();
+    let limit = pa_graph_engine::limits::MAX_DIAGRAM_BYTES;
+    let text = std::fs::read_to_string(crate::common::repo("diagrams/examples/pi_loop.yaml")).unwrap();
+    let pad = "# padding\n".repeat(limit as usize / 10 + 1);
+    let path = dir.path().join("huge.yaml");
+    std::fs::write(&path, format!("{text}{pad}")).unwrap();
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(size > limit);
+    refused(&path, &[], &[&format!("{size} bytes"), &format!("limit of {limit} bytes")]);
+}

@@ -22,3 +22,22 @@ fn check_blocks_graph_end_quietly_on_a_closed_pipe() {
         }
     }
 }
+
+#[test]
+fn run_and_plot_end_quietly_on_a_closed_pipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let (wipe, out) = (crate::common::repo("diagrams/wipe.yaml"), dir.path().join("runs"));
+    let figures = dir.path().join("figures");
+    for args in [
+        vec!["run", s(&wipe), "--duration", "0.3", "--out", s(&out)],
+        vec!["plot", s(&out.join("wipe.mcap")), "--out", s(&figures)],
+    ] {
+        for _ in 0..3 {
+            let (code, err) = closed_stdout(&args);
+            assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+            // run: 141 (or 3, a check of the short run failing, if it printed nothing yet)
+            assert!(matches!(code, Some(141 | 0 | 3)), "{args:?}: exit {code:?}: {err}");
+        }
+    }
+    assert!(figures.join("fig4.png").exists(), "plot drew nothing");
+}

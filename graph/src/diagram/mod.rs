@@ -110,6 +110,14 @@ impl Diagram {
 
 /// Loads and checks the diagram in `path`.
 pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Diagram, DiagramError> {
+    let text = read_text(path)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_str(&text, &path.display().to_string(), &base, registry, overrides)
+}
+
+/// The text of the diagram file `path`: refused if larger than
+/// [`crate::limits::MAX_DIAGRAM_BYTES`] (unread), unreadable, or not UTF-8 (located).
+pub fn read_text(path: &Path) -> Result<String, DiagramError> {
     let file = path.display().to_string();
     let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
     if size > crate::limits::MAX_DIAGRAM_BYTES {
@@ -137,8 +145,7 @@ pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Re
             .at(Pos { line, col })
             .help("save the file as UTF-8")
     })?;
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_str(&text, &file, &base, registry, overrides)
+    Ok(text)
 }
 
 /// Loads and checks a diagram from `text`; `file` names it in errors and
