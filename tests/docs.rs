@@ -1,6 +1,7 @@
 //! Docs that cannot drift: docs/fig2-wiring.md is what `pa-graph blocks --markdown` prints
 //! from the registry, and every diagram of the repository validates against the JSON Schema
-//! that `pa-graph schema` prints (the one a YAML language server is given).
+//! that `pa-graph schema` prints (the one a YAML language server is given), checked by the
+//! Python `jsonschema` package.
 
 use std::path::Path;
 use std::process::Command;
@@ -40,108 +41,96 @@ fn diagrams() -> Vec<std::path::PathBuf> {
     files
 }
 
-fn yaml_as_json(text: &str) -> serde_json::Value {
-    let v: serde_yaml::Value = serde_yaml::from_str(text).unwrap();
-    serde_json::to_value(v).unwrap()
-}
-
-/// The schema's block entry for `kind` (its `oneOf` alternative).
-fn kind_schema<'a>(schema: &'a serde_json::Value, kind: &str) -> Option<&'a serde_json::Value> {
-    schema["properties"]["blocks"]["additionalProperties"]["oneOf"]
-        .as_array()?
-        .iter()
-        .find(|k| k["properties"]["kind"]["const"] == kind)
-}
-
-/// The schema's rules that a diagram breaks, checked here without a JSON Schema library
-/// (the jsonschema crate rebuilt half the workspace's dependencies): top-level keys, each
-/// block's kind, keys, parameter names and JSON types, and input names.
-fn violations(schema: &serde_json::Value, doc: &serde_json::Value) -> Vec<String> {
-    let mut out = Vec::new();
-    let top = schema["properties"].as_object().unwrap();
-    for k in doc.as_object().unwrap().keys() {
-        if !top.contains_key(k) {
-            out.push(format!("top-level key `{k}`"));
-        }
-    }
-    for (name, b) in doc["blocks"].as_object().into_iter().flatten() {
-        let kind = b["kind"].as_str().unwrap_or_default();
-        let Some(ks) = kind_schema(schema, kind) else {
-            out.push(format!("{name}: kind `{kind}`"));
-            continue;
-        };
-        for k in b.as_object().unwrap().keys() {
-            if ks["properties"].get(k).is_none() {
-                out.push(format!("{name}: key `{k}`"));
-            }
-        }
-        for (p, v) in b["params"].as_object().into_iter().flatten() {
-            let Some(ps) = ks["properties"]["params"]["properties"].get(p) else {
-                if kind != "subsystem" {
-                    out.push(format!("{name}: parameter `{p}`"));
-                }
-                continue;
-            };
-            if !json_type_fits(ps, v) {
-                out.push(format!("{name}: parameter `{p}` = {v} is not {ps}"));
-            }
-        }
-        let inputs = &ks["properties"]["inputs"];
-        for (i, v) in b["inputs"].as_object().into_iter().flatten() {
-            let fixed = inputs["additionalProperties"] == false;
-            if fixed && inputs["properties"].get(i).is_none() {
-                out.push(format!("{name}: input `{i}`"));
-            }
-            if !v.as_str().is_some_and(|s| s.split_once('.').is_some_and(|(a, b)| !a.is_empty() && !b.is_empty())) {
-                out.push(format!("{name}: input `{i}` = {v} is not `block.port`"));
-            }
-        }
-    }
-    out
-}
-
-/// `v` has one of the JSON types `s` allows (`type`, or any branch of `anyOf`).
-fn json_type_fits(s: &serde_json::Value, v: &serde_json::Value) -> bool {
-    if let Some(alts) = s["anyOf"].as_array() {
-        return alts.iter().any(|a| json_type_fits(a, v));
-    }
-    let of = |t: &str| match t {
-        "number" => v.is_number(),
-        "integer" => v.is_u64() || v.is_i64(),
-        "string" => v.is_string(),
-        "boolean" => v.is_boolean(),
-        "array" => v.is_array(),
-        "object" => v.is_object(),
-        "null" => v.is_null(),
-        _ => true,
-    };
-    match &s["type"] {
-        serde_json::Value::String(t) => of(t),
-        serde_json::Value::Array(ts) => ts.iter().any(|t| of(t.as_str().unwrap_or_default())),
-        _ => true,
-    }
-}
-
 #[test]
 fn every_diagram_validates_against_the_schema() {
-    let schema: serde_json::Value = serde_json::from_str(&pa_graph(&["schema"])).unwrap();
+    // a real JSON Schema validator (the Python `jsonschema` package, tests/python/validate_schema.py)
+    let text = pa_graph(&["schema"]);
+    let schema: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(schema["$schema"], "http://json-schema.org/draft-07/schema#");
+    let dir = tempfile::tempdir().unwrap();
+    let schema_path = dir.path().join("pa-graph.schema.json");
+    std::fs::write(&schema_path, &text).unwrap();
     let files = diagrams();
     assert!(files.len() >= 6, "{files:?}");
-    for f in &files {
-        let doc = yaml_as_json(&std::fs::read_to_string(f).unwrap());
-        let v = violations(&schema, &doc);
-        assert!(v.is_empty(), "{}: {v:#?}", f.display());
-    }
     // and the schema rejects what `check` rejects: a misspelt parameter, an unknown kind,
-    // a parameter of the wrong type, a wire that is not `block.port`, an unknown input
-    for bad in [
+    // a parameter of the wrong type, a wire that is not `block.port`, an unknown input, an
+    // unknown top-level key
+    let broken = [
         "name: b\nrate: 10\nduration: 1\nblocks:\n  g: {kind: gain, params: {kk: 2}, inputs: {u: g.y}}\n",
         "name: b\nrate: 10\nduration: 1\nblocks:\n  g: {kind: gian}\n",
         "name: b\nrate: 10\nduration: 1\nblocks:\n  g: {kind: lowpass, params: {tau: fast}, inputs: {u: g.y}}\n",
         "name: b\nrate: 10\nduration: 1\nblocks:\n  n: {kind: norm, inputs: {u: nodot}}\n",
         "name: b\nrate: 10\nduration: 1\nblocks:\n  n: {kind: norm, inputs: {uu: g.y}}\n",
-    ] {
-        assert!(!violations(&schema, &yaml_as_json(bad)).is_empty(), "accepted: {bad}");
+        "name: b\nrate: 10\nduration: 1\nrecrod: []\nblocks:\n  c: {kind: constant}\n",
+    ];
+    let mut rejected = Vec::new();
+    for (i, b) in broken.iter().enumerate() {
+        let p = dir.path().join(format!("broken{i}.yaml"));
+        std::fs::write(&p, b).unwrap();
+        rejected.push(p);
+    }
+    let out = Command::new("python3")
+        .arg(repo("tests/python/validate_schema.py"))
+        .arg(&schema_path)
+        .args(&files)
+        .arg("--reject")
+        .args(&rejected)
+        .output()
+        .expect("python3 runs (scripts/test.sh installs tests/python/requirements.txt)");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(stdout.lines().filter(|l| l.ends_with(": valid")).count(), files.len(), "{stdout}");
+    assert_eq!(stdout.lines().filter(|l| l.contains(": rejected at")).count(), broken.len(), "{stdout}");
+}
+
+#[test]
+fn the_readmes_error_report_is_what_check_prints() {
+    // README, "Diagram schema": the snippet-and-caret report of a unit mismatch, as
+    // `pa-graph check tests/broken/mistake_units.yaml` prints it off a terminal
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    let start = readme.find("```text\nerror[unit-mismatch]").expect("README shows a unit-mismatch report") + 8;
+    let shown = &readme[start..start + readme[start..].find("```").unwrap()];
+    let out = Command::new(env!("CARGO_BIN_EXE_pa-graph"))
+        .current_dir(repo(""))
+        .args(["check", "tests/broken/mistake_units.yaml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let printed = String::from_utf8_lossy(&out.stderr);
+    assert!(printed.contains("│") && printed.contains("┬"), "a snippet with a caret: {printed}");
+    assert!(printed.starts_with(shown), "README:\n{shown}\nprinted:\n{printed}");
+}
+
+#[test]
+fn blocks_shows_plain_types_ports_the_script_grammar_and_h() {
+    // issue #13's list of `pa-graph blocks` problems, each checked on every kind
+    let list = pa_graph(&["blocks"]);
+    let kinds: Vec<&str> =
+        list.lines().take_while(|l| !l.is_empty()).filter_map(|l| l.split_whitespace().next()).collect();
+    assert!(kinds.len() >= 40 && kinds.contains(&"unit_convert"), "{kinds:?}");
+    for k in &kinds {
+        let text = pa_graph(&["blocks", k]);
+        // plain-language types, no Rust type names
+        for rust in ["ScalarOrList", "Vec<", "Option<", "RotationEntry", "ConstantValue", "[f64;"] {
+            assert!(!text.contains(rust), "`blocks {k}` shows `{rust}`:\n{text}");
+        }
+        // every kind shows its ports (mux and demux with example parameters), but those that
+        // read them from a file say so
+        let ports = text.contains("\ninputs") && text.contains("\noutputs:\n");
+        let from_file = text.contains("ports depend on parameters") && text.contains("\n  file ");
+        assert!(ports || from_file, "`blocks {k}` has no ports:\n{text}");
+    }
+    let mux = pa_graph(&["blocks", "mux"]);
+    assert!(mux.contains("  u0 ") && mux.contains("  y "), "{mux}");
+    let demux = pa_graph(&["blocks", "demux"]);
+    assert!(demux.contains("  u ") && demux.contains("  y0 "), "{demux}");
+    // the operator's script grammar, not "(see the block docs)"
+    let op = pa_graph(&["blocks", "operator"]);
+    assert!(op.contains("{do: demonstrate, pattern: circle|figure8|ellipse") && op.contains("{do: grab"), "{op}");
+    // `h`: a factor times the number of kernels, not newtons
+    for k in ["periodic_dmp", "force_rbf"] {
+        let t = pa_graph(&["blocks", k]);
+        let h = t.lines().find(|l| l.trim_start().starts_with("h ")).unwrap_or_default();
+        assert!(h.contains("10 x N") && h.contains("not newtons"), "`blocks {k}`: {h}");
     }
 }

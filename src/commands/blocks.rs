@@ -19,6 +19,27 @@ script: a list of steps, each a mapping with `do:` (times s, lengths m, forces N
     - {do: resume, duration: 0}
 ";
 
+/// What a parameter's own doc leaves to the reader, by (kind, parameter): printed after it by
+/// `blocks`, `blocks --markdown` and in `schema`'s descriptions.
+const PARAM_NOTES: &[(&str, &str, &str)] = &[
+    (
+        "periodic_dmp",
+        "h",
+        "`10 N` means 10 x N, not newtons: 300 for N = 30 kernels; each kernel is a Gaussian in the \
+         phase of standard deviation 1/sqrt(h) rad, 0.058 rad for 300, about a quarter of the 2 pi / N \
+         spacing; a larger h gives narrower kernels",
+    ),
+    ("force_rbf", "h", "as the DMP's `h`: 300 = 10 x N for N = 30 kernels (not newtons); keep both equal"),
+];
+
+/// A parameter's doc with its note from [`PARAM_NOTES`], if any.
+pub fn param_doc(kind: &str, p: &pa_graph_engine::ParamDoc) -> String {
+    match PARAM_NOTES.iter().find(|(k, n, _)| *k == kind && *n == p.name) {
+        Some((_, _, note)) => format!("{} ({note})", p.doc.trim_end_matches('.')),
+        None => p.doc.to_string(),
+    }
+}
+
 /// Lists every kind, or shows one in full; `--compatible` and `--markdown` as in the module doc.
 pub fn blocks(kind: Option<&str>, compatible: Option<&str>, markdown: bool) -> Result<(), String> {
     let reg = crate::registry();
@@ -129,7 +150,7 @@ pub fn describe(e: &KindEntry) -> String {
             plain::param_type(p.ty),
             p.default,
             p.unit,
-            p.doc
+            param_doc(e.kind, p)
         ));
     }
     if docs.iter().any(|p| p.ty == "Script") {
@@ -180,16 +201,19 @@ pub fn markdown(reg: &Registry) -> String {
         let docs = (e.params)();
         if !docs.is_empty() {
             s.push_str("\n| parameter | type | default | unit | description |\n|---|---|---|---|---|\n");
-            for p in docs {
+            for p in &docs {
                 s.push_str(&format!(
                     "| `{}` | {} | `{}` | {} | {} |\n",
                     p.name,
                     plain::param_type(p.ty),
                     p.default,
                     p.unit,
-                    p.doc.replace('\n', " ").replace('|', "\\|")
+                    param_doc(e.kind, p).replace('\n', " ").replace('|', "\\|")
                 ));
             }
+        }
+        if docs.iter().any(|p| p.ty == "Script") {
+            s.push_str(&format!("\n```text\n{SCRIPT_GRAMMAR}```\n"));
         }
         let alt: Vec<String> = compatible_kinds(reg, e).iter().map(|c| format!("`{}`", c.kind)).collect();
         if !alt.is_empty() {

@@ -507,7 +507,7 @@ params! {
         tremor_hz: f64 = 8.0, "Hz";
         /// Seed of the tremor generator.
         seed: u64 = 0, "1";
-        /// The steps: approach, demonstrate, let_go, grab, pause, resume (see the block docs).
+        /// The steps, each `{do: approach|demonstrate|let_go|grab|pause|resume, ...}` (grammar: `pa-graph blocks operator`).
         script: Script = Vec::new(), "s, m, N";
     }
 }

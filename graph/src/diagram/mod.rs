@@ -227,6 +227,10 @@ fn load_checked(
         o.apply(&mut root)?;
         let label = o.label();
         let text = label.strip_prefix("--set ").unwrap_or(&label);
+        if o.param == "kind" {
+            overridden.insert(format!("blocks/{}/kind", o.block), text.to_string());
+            continue;
+        }
         for sub in o.value_paths() {
             overridden.insert(format!("blocks/{}/params/{}{sub}", o.block, o.param), text.to_string());
         }

@@ -5,7 +5,7 @@ use super::marks::{self, Pos};
 use crate::limits::quote;
 use serde_yaml::Value;
 
-/// One override of a block parameter.
+/// One override of a block parameter (`block.param=value`), or of its kind (`block.kind=KIND`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
     /// Block name.
@@ -104,6 +104,19 @@ impl Override {
             .block(&self.block)
             .help(suggest("blocks", &self.block, names.iter().map(String::as_str))));
         };
+        // `--set block.kind=KIND` swaps the block's kind (no block has a parameter `kind`)
+        if self.param == "kind" {
+            if !self.value.is_string() {
+                return Err(DiagramError::new(
+                    ErrorKind::BadOverride,
+                    &self.label(),
+                    format!("the kind of block `{}` must be a kind's name (see `pa-graph blocks`)", self.block),
+                )
+                .block(&self.block));
+            }
+            block.insert(Value::from("kind"), self.value.clone());
+            return Ok(());
+        }
         let params = block.entry(Value::from("params")).or_insert_with(|| Value::Mapping(Default::default()));
         if params.is_null() {
             *params = Value::Mapping(Default::default());
@@ -134,6 +147,15 @@ mod tests {
         let mut root: Value = serde_yaml::from_str("blocks: {robot: {kind: robot}}").unwrap();
         o.apply(&mut root).unwrap();
         assert_eq!(root["blocks"]["robot"]["params"]["q0"], serde_yaml::from_str::<Value>("[0, 1, 2]").unwrap());
+    }
+
+    #[test]
+    fn kind_swaps_the_blocks_kind() {
+        let mut root: Value = serde_yaml::from_str("blocks: {f: {kind: frequency_extractor}}").unwrap();
+        Override::parse("f.kind=zero_crossing_frequency").unwrap().apply(&mut root).unwrap();
+        assert_eq!(root["blocks"]["f"]["kind"], Value::from("zero_crossing_frequency"));
+        assert!(root["blocks"]["f"].get("params").is_none());
+        assert!(Override::parse("f.kind=[1]").unwrap().apply(&mut root).is_err());
     }
 
     #[test]
