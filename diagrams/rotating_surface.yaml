@@ -100,5 +100,5 @@ plots:
       - {title: "a) y", y: "m", ylim: [-0.1, 0.1], series: ["/robot/p[1]", {signal: "/rotation/p_d[1]", label: "p_d[1]", style: dashed}]}
       - {title: "a) z", y: "m", ylim: [0.2, 0.4], series: ["/robot/p[2]", {signal: "/rotation/p_d[2]", label: "p_d[2]", style: dashed}]}
       - {title: "b) normal: estimated n_c and true (dashed)", series: [{signal: /normal/n_c, label: n_c}, {signal: /surface/normal, label: n, style: dashed}]}
-      - {title: "c) desired force F_d and measured -F_c (dashed)", y: "N", series: [{signal: /rotation/F_d, label: F_d}, {signal: /minus_F_c/y, label: "-F_c", style: dashed}]}
+      - {title: "c) desired force F_d and measured -F_c (black, dashed)", y: "N", series: [{signal: /rotation/F_d, label: F_d}, {signal: /minus_F_c/y, label: "-F_c", style: dashed, color: black}]}
       - {title: "d) rotation of the task: surface angle", y: "rad", series: [{signal: /surface/angle, label: angle}]}

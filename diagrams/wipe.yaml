@@ -125,6 +125,7 @@ plots:
   - file: fig4_path
     kind: xy
     title: "Experiment 1: tool path seen from above (x-y)"
+    t: [0.01, null]          # from the second sample: /rotation/p_d is 0 at t = 0 (a line from (0, 0))
     x_label: "x (m)"
     y_label: "y (m)"
     series: [/robot/p, {signal: /rotation/p_d, style: dashed}]
