@@ -43,3 +43,19 @@ fn both_experiments_regenerate_their_figures() {
         }
     }
 }
+
+#[test]
+fn fig4_path_skips_the_t0_sample_that_would_draw_a_line_from_the_origin() {
+    // /rotation/p_d is 0 at t = 0 (before the DMP's first update): the figure's `t:` window
+    // starts after it, and every p_d sample inside the window is near the workspace (x > 0.3 m)
+    let text = std::fs::read_to_string(common::repo("diagrams/wipe.yaml")).unwrap();
+    let figs = pa_graph::plot::spec::parse(&text, "wipe.yaml").unwrap();
+    let path = figs.iter().find(|f| f.file == "fig4_path").expect("fig4_path");
+    let from = path.t.from.expect("fig4_path has a start");
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = common::run_recorded("diagrams/wipe.yaml", &[], dir.path(), Some(5.0));
+    let r = common::metrics::Run { rec: pa_graph_engine::record::read(&mcap).unwrap() };
+    assert_eq!(r.v3("/rotation/p_d", 0.0).norm(), 0.0, "the cause: p_d is 0 at t = 0");
+    let inside = r.points("/rotation/p_d", from, 5.0);
+    assert!(!inside.is_empty() && inside.iter().all(|p| p.x > 0.3), "{:?}", inside.first());
+}
