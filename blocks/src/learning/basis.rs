@@ -169,26 +169,55 @@ impl CachedBasis {
 /// for every axis `i`. `w` is axis-major (`w[i * N + j]`), `out` has one element
 /// per axis. If every `Psi_j` underflowed to zero (only possible with a very large
 /// `h`), the weight of the largest kernel is returned instead of `0/0`.
+///
+/// Kernels with `Psi_j == 0` (those [`PeriodicBasis::eval`] cuts as negligible, 24 of
+/// the 30 at the defaults) are skipped: they add exactly zero to every sum, and the
+/// others are added in the same order (`j` ascending), so the result is the full
+/// sums' bit for bit. Up to [`MIX_AXES`] axes are summed in one pass over the kernels
+/// (independent sums: their additions overlap instead of queueing one after another).
 pub fn normalized_mix(psi: &[f64], w: &[f64], out: &mut [f64]) {
     let n = psi.len();
-    let sum: f64 = psi.iter().sum();
-    if sum > f64::MIN_POSITIVE {
-        for (i, o) in out.iter_mut().enumerate() {
-            let wi = &w[i * n..(i + 1) * n];
-            *o = wi.iter().zip(psi).map(|(w, p)| w * p).sum::<f64>() / sum;
-        }
-    } else {
-        let mut best = 0;
-        for (j, p) in psi.iter().enumerate() {
-            if *p > psi[best] {
-                best = j;
+    let dim = out.len();
+    let mut sum = -0.0;
+    if dim <= MIX_AXES {
+        let mut acc = [-0.0f64; MIX_AXES];
+        for (j, &p) in psi.iter().enumerate() {
+            if p != 0.0 {
+                sum += p;
+                for (i, a) in acc[..dim].iter_mut().enumerate() {
+                    *a += w[i * n + j] * p;
+                }
             }
         }
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = w[i * n + best];
+        if sum > f64::MIN_POSITIVE {
+            for (o, a) in out.iter_mut().zip(&acc) {
+                *o = a / sum;
+            }
+            return;
+        }
+    } else {
+        sum = psi.iter().sum();
+        if sum > f64::MIN_POSITIVE {
+            for (i, o) in out.iter_mut().enumerate() {
+                let wi = &w[i * n..(i + 1) * n];
+                *o = wi.iter().zip(psi).map(|(w, p)| w * p).sum::<f64>() / sum;
+            }
+            return;
         }
     }
+    let mut best = 0;
+    for (j, p) in psi.iter().enumerate() {
+        if *p > psi[best] {
+            best = j;
+        }
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = w[i * n + best];
+    }
 }
+
+/// Most axes [`normalized_mix`] sums in one pass (the DMP's and the force profile's 3).
+pub const MIX_AXES: usize = 4;
 
 /// Per-kernel recursive least squares with forgetting factor, eqs. (12)-(13),
 /// learning `dim` outputs on `n` kernels. See the module documentation.
@@ -230,7 +259,8 @@ impl KernelRls {
         for (j, (pj, &psi_j)) in self.p.iter_mut().zip(psi).enumerate() {
             // eq. (13), as P / (lambda + Psi P), clamped against wind-up.
             *pj = (*pj / (self.lambda + psi_j * *pj)).min(self.p_max);
-            if gate > 0.0 {
+            // A kernel with Psi_j == 0 would add exactly zero to its weights.
+            if gate > 0.0 && psi_j != 0.0 {
                 let k = psi_j * *pj * gate;
                 for (i, t) in target.iter().enumerate() {
                     let w = &mut self.w[i * n + j];
@@ -340,6 +370,35 @@ mod tests {
             rls.update(&psi, &[1.0], 1.0);
         }
         assert!(rls.covariances().iter().all(|p| p.is_finite() && *p <= 1.0));
+    }
+
+    /// The dense sums of eqs. (10)/(16), every kernel added (the code before the
+    /// negligible kernels were skipped).
+    fn dense_mix(psi: &[f64], w: &[f64], out: &mut [f64]) {
+        let n = psi.len();
+        let sum: f64 = psi.iter().sum();
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = w[i * n..(i + 1) * n].iter().zip(psi).map(|(w, p)| w * p).sum::<f64>() / sum;
+        }
+    }
+
+    #[test]
+    fn mix_skipping_zero_kernels_is_bit_identical_to_the_dense_sums() {
+        let b = PeriodicBasis::new(30, 300.0);
+        let mut psi = vec![0.0; 30];
+        for dim in [1, 3, MIX_AXES, MIX_AXES + 2] {
+            let w: Vec<f64> = (0..dim * 30).map(|k| ((k * 7919) % 1000) as f64 * 0.01 - 4.0).collect();
+            let (mut fast, mut dense) = (vec![0.0; dim], vec![0.0; dim]);
+            for k in 0..2000 {
+                b.eval(k as f64 * 0.00731, &mut psi);
+                assert!(psi.iter().filter(|p| **p == 0.0).count() > 20);
+                normalized_mix(&psi, &w, &mut fast);
+                dense_mix(&psi, &w, &mut dense);
+                for (f, d) in fast.iter().zip(&dense) {
+                    assert_eq!(f.to_bits(), d.to_bits(), "dim {dim}, k {k}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -39,8 +39,8 @@ pub struct TaskInertia {
     n: usize,
     /// Cholesky factor of `M` (lower triangle), column-major `n x n`.
     l: Vec<f64>,
-    /// `M^{-1} J^T`, column-major `n x 6`.
-    minv_jt: Vec<f64>,
+    /// `W = L^{-1} J^T`, column-major `n x 6`.
+    w: Vec<f64>,
     /// The Cartesian inertia `Λ` (kg, kg m, kg m^2 blocks).
     pub lambda: Matrix6<f64>,
     /// `Λ # K`: the critical damping [`Self::damping`] at `κ = 1`, `ζ = 1/2`.
@@ -57,7 +57,7 @@ impl TaskInertia {
         Self {
             n,
             l: vec![0.0; n * n],
-            minv_jt: vec![0.0; n * 6],
+            w: vec![0.0; n * 6],
             lambda: Matrix6::zeros(),
             d_unit: Matrix6::zeros(),
             m_ok: true,
@@ -81,26 +81,29 @@ impl TaskInertia {
                 self.l[i + n * i] = if d > 0.0 && d.is_finite() { 1.0 / d.sqrt() } else { 1.0 };
             }
         }
-        // M^{-1} J^T, column c = M^{-1} (row c of J).
+        // A = J M^{-1} J^T = W^T W with W = L^{-1} J^T (M = L L^T): one forward
+        // substitution per row of J instead of a full solve, and a product that is
+        // symmetric by construction (21 dot products, not 36).
         for c in 0..6 {
-            let col = &mut self.minv_jt[c * n..(c + 1) * n];
+            let col = &mut self.w[c * n..(c + 1) * n];
             for (kk, x) in col.iter_mut().enumerate() {
                 *x = j[c + 6 * kk];
             }
-            cholesky::solve(&self.l, n, col);
+            cholesky::forward(&self.l, n, col);
         }
-        // A = J M^{-1} J^T (symmetrised).
         let mut a = Matrix6::zeros();
         for r in 0..6 {
-            for c in 0..6 {
+            let wr = &self.w[r * n..(r + 1) * n];
+            for c in r..6 {
+                let wc = &self.w[c * n..(c + 1) * n];
                 let mut s = 0.0;
                 for kk in 0..n {
-                    s += j[r + 6 * kk] * self.minv_jt[kk + n * c];
+                    s += wr[kk] * wc[kk];
                 }
                 a[(r, c)] = s;
+                a[(c, r)] = s;
             }
         }
-        let a = (a + a.transpose()) * 0.5;
         if !a.iter().all(|x| x.is_finite()) {
             self.clear();
             return;
