@@ -96,10 +96,7 @@ impl TaskInertia {
             let wr = &self.w[r * n..(r + 1) * n];
             for c in r..6 {
                 let wc = &self.w[c * n..(c + 1) * n];
-                let mut s = 0.0;
-                for kk in 0..n {
-                    s += wr[kk] * wc[kk];
-                }
+                let s = wr.iter().zip(wc).fold(0.0, |s, (x, y)| s + x * y);
                 a[(r, c)] = s;
                 a[(c, r)] = s;
             }
