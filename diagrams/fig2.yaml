@@ -37,6 +37,7 @@ blocks:
     params: {value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], type: vec6}   # no external wrench on the tool (--set disturbance.value=[...] for one)
   robot:
     kind: robot
+    params: {surface_thickness: 0.05}   # the surface is a 5 cm plate: a tool under a high table is not in it
     inputs: {tau: controller.tau, F_h: in.F_h, T_h: in.T_h, normal: in.normal, point: in.point, material: in.material, disturbance: disturbance.y}
   ft:
     kind: ft_sensor
@@ -96,12 +97,12 @@ blocks:
   # --- control: pause mode, hybrid force/position controller, energy tank ---
   supervisor:
     kind: task_supervisor
-    params: {lift: 0.10, approach_force: 5.0}   # re-approach pressing at least 5 N (> normal.contact_on, 3 N)
-    inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
+    params: {lift: 0.10, approach_force: 5.0, learn_in_contact: true}   # re-approach pressing at least 5 N (> normal.contact_on, 3 N); learning from the first contact on (README: deviations)
+    inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d, F_c: ft.F_c}
   controller:
     kind: hybrid_controller
     # the robot's joint_damping, kept from pressing on the surface (README: deviations)
-    params: {joint_friction: 0.5}
+    params: {joint_friction: 0.5, q_min: [-2.96706, -2.0944, -2.96706, -2.0944, -2.96706, -2.0944, -2.96706], q_max: [2.96706, 2.0944, 2.96706, 2.0944, 2.96706, 2.0944, 2.96706]}
     inputs:
       kappa: kappa.kappa
       p_ref: supervisor.p_ref

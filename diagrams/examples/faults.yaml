@@ -93,7 +93,7 @@ blocks:
   supervisor:
     kind: task_supervisor
     params: {lift: 0.10}
-    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
+    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d, F_c: ft.F_c}
   controller:
     kind: hybrid_controller
     inputs:

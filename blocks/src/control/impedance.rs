@@ -18,9 +18,10 @@
 //!
 //! ## Ports
 //! The hybrid controller's, all inputs direct feedthrough: `kappa`, `p_ref`, `v_ref`,
-//! `F_ref`, `n_c`, `R`, `F_c`, `p`, `quat`, `v`, `w`, `J`, `M`, `q`, `qdot`, `tank` in;
+//! `F_ref`, `n_c`, `R`, `F_c`, `p`, `quat`, `v`, `w`, `J`, `M`, `q`, `qdot`, `tank`, `F_ext` in;
 //! `tau`, `P_var`, `P_diss`, `F_e`, `x_err` out (`pa-graph blocks impedance_controller`).
-//! `R` is not used (no task frame without a force axis); `F_c` only for `F_e = F_d + F_c`.
+//! `R` is not used (no task frame without a force axis); `F_c` only for `F_e = F_d + F_c`;
+//! `F_ext` is not used (no normal force to decouple it from).
 //!
 //! ## Parameters
 //! | name | default | unit | meaning |
@@ -315,6 +316,7 @@ impl Block for ImpedanceController {
             ft("q", PortType::Vector(n), "rad", "joint positions"),
             ft("qdot", PortType::Vector(n), "rad/s", "joint velocities"),
             ft("tank", PortType::F64, "1", "tank scale of the variable stiffness (1 without a tank)"),
+            ft("F_ext", PortType::Vec6, "N, N m", "estimated external wrench at the tip (not used)"),
         ]
     }
 

@@ -3,7 +3,13 @@
 //! after contact with the rotated surface is detected, the task is automatically restarted").
 //!
 //! # State machine
-//! - **run** (`mode` 0): `p_ref = p_d`, `v_ref = v_d`, `F_ref = F_d`, `hold = false`.
+//! - **run** (`mode` 0): `p_ref = p_d`, `v_ref = v_d`, `F_ref = F_d`, `hold = false`; with
+//!   `learn_in_contact`, `hold = true` until the tool first touches the surface
+//!   (`|F_c| >= touch_force`, latched; not the debounced `contact`, which a 2 N demonstration
+//!   under the detector's 3 N never sets): the person's
+//!   approach to the surface is not part of the demonstration (not in the paper). Learned, a
+//!   35 cm approach along y drags the oscillator of that axis to 0 rad/s, eq. (9) then picks it
+//!   and the demonstration on a door facing y is never learned (README: deviations).
 //! - **lift / paused** (`mode` 1), entered when `pause` is true in run mode: the estimated
 //!   normal `n_c` and the tool position `p` of that tick are remembered (`n_h`, `p_0`). The
 //!   reference lifts off along `-n_h` by `lift` with a quintic (minimum-jerk) profile
@@ -48,6 +54,7 @@
 //! | `p_d` | in | `vec3` | m | yes | learned (rotated) reference position |
 //! | `v_d` | in | `vec3` | m/s | yes | learned (rotated) reference velocity |
 //! | `F_d` | in | `vec3` | N | yes | learned (rotated) desired force |
+//! | `F_c` | in | `vec3` | N | yes | measured contact force (the first touch ends the hold of `learn_in_contact`) |
 //! | `p_ref` | out | `vec3` | m | | position reference for the controller |
 //! | `v_ref` | out | `vec3` | m/s | | velocity reference |
 //! | `F_ref` | out | `vec3` | N | | force reference |
@@ -64,6 +71,8 @@
 //! | `approach_force` | 0 | N | least force along the normal while re-approaching (>= 0) |
 //! | `approach_timeout` | 30 | s | a re-approach without contact for this long ends in the safe stop (> 0) |
 //! | `contact_timeout` | 0 | s | contact lost in run mode for longer than this: safe stop (0: never) |
+//! | `learn_in_contact` | false | | `hold` stays true in run mode until the first touch |
+//! | `touch_force` | 1 | N | `|F_c|` of the first touch |
 
 use nalgebra::Vector3;
 use pa_graph_engine::{
@@ -135,6 +144,8 @@ pub struct SupervisorInputs {
     pub v_d: Vector3<f64>,
     /// Task desired force (N).
     pub f_d: Vector3<f64>,
+    /// Measured contact force (N).
+    pub f_c: Vector3<f64>,
 }
 
 /// Outputs of one tick.
@@ -169,6 +180,12 @@ pub struct TaskSupervisor {
     pub approach_timeout: f64,
     /// Contact lost in run mode for longer than this ends in the safe stop (s; 0: never).
     pub contact_timeout: f64,
+    /// Learning and kappa held in run mode until the first touch.
+    pub learn_in_contact: bool,
+    /// `|F_c|` of the first touch (N).
+    pub touch_force: f64,
+    /// The tool has touched the surface once.
+    pub touched: bool,
     /// Current mode.
     pub mode: Mode,
     /// Since when contact has been lost in run mode (s), after contact was made once.
@@ -201,6 +218,9 @@ impl TaskSupervisor {
             approach_force: 0.0,
             approach_timeout: 30.0,
             contact_timeout: 0.0,
+            learn_in_contact: false,
+            touch_force: 1.0,
+            touched: false,
             mode: Mode::Run,
             lost_since: None,
             armed: false,
@@ -275,7 +295,10 @@ impl TaskSupervisor {
             m => m,
         };
         let refs = match mode {
-            Mode::Run => References { p_ref: u.p_d, v_ref: u.v_d, f_ref: u.f_d, hold: false, mode },
+            Mode::Run => {
+                let hold = self.learn_in_contact && !self.touched && !self.touches(u);
+                References { p_ref: u.p_d, v_ref: u.v_d, f_ref: u.f_d, hold, mode }
+            }
             _ => {
                 let (p_ref, v_ref) = self.motion(&mode, &n, t, &u.p_d);
                 // Lifting: no force. Re-approaching and engaging: the learned force, so the
@@ -300,8 +323,14 @@ impl TaskSupervisor {
         self.contact_timeout > 0.0 && !contact && self.lost_since.is_some_and(|t0| t - t0 > self.contact_timeout)
     }
 
+    /// The tool touches the surface: `|F_c| >= touch_force`.
+    fn touches(&self, u: &SupervisorInputs) -> bool {
+        u.f_c.norm() >= self.touch_force
+    }
+
     /// Commits the transition of this tick.
     pub fn update(&mut self, t: f64, u: &SupervisorInputs) {
+        self.touched |= self.touches(u);
         let (refs, n) = self.evaluate(t, u);
         self.mode = refs.mode;
         self.n_held = n;
@@ -343,6 +372,11 @@ params! {
         /// In run mode, after contact was made once, contact lost for longer than this ends in
         /// the safe stop (0: never).
         contact_timeout: f64 = 0.0, "s";
+        /// Hold learning and kappa in run mode until contact is seen for the first time (the
+        /// approach to the surface is not demonstrated).
+        learn_in_contact: bool = false, "";
+        /// `|F_c|` at which the tool first touches the surface (ends the hold of `learn_in_contact`).
+        touch_force: f64 = 1.0, "N";
     }
 }
 
@@ -366,6 +400,8 @@ impl BlockKind for TaskSupervisorBlock {
         core.approach_force = check::non_negative("approach_force", p.approach_force)?;
         core.approach_timeout = check::positive("approach_timeout", p.approach_timeout)?;
         core.contact_timeout = check::non_negative("contact_timeout", p.contact_timeout)?;
+        core.learn_in_contact = p.learn_in_contact;
+        core.touch_force = check::non_negative("touch_force", p.touch_force)?;
         Ok(Self { core })
     }
 }
@@ -377,6 +413,7 @@ const N_C: usize = 3;
 const P_D: usize = 4;
 const V_D: usize = 5;
 const F_D: usize = 6;
+const F_C: usize = 7;
 
 const P_REF: usize = 0;
 const V_REF: usize = 1;
@@ -393,6 +430,7 @@ fn read(u: &Inputs) -> SupervisorInputs {
         p_d: u.vec3(P_D),
         v_d: u.vec3(V_D),
         f_d: u.vec3(F_D),
+        f_c: u.vec3(F_C),
     }
 }
 
@@ -406,6 +444,7 @@ impl Block for TaskSupervisorBlock {
             InputPort::feedthrough("p_d", PortType::Vec3, "m", "task reference position"),
             InputPort::feedthrough("v_d", PortType::Vec3, "m/s", "task reference velocity"),
             InputPort::feedthrough("F_d", PortType::Vec3, "N", "task desired force"),
+            InputPort::feedthrough("F_c", PortType::Vec3, "N", "measured contact force"),
         ]
     }
 
@@ -465,6 +504,26 @@ mod tests {
         assert_eq!(h.vec3("F_ref"), Vector3::new(0.0, 0.0, -10.0));
         assert!(!h.bool("hold"));
         assert_eq!(h.f64("mode"), 0.0);
+    }
+
+    #[test]
+    fn learn_in_contact_holds_until_the_first_contact_only() {
+        let params = TaskSupervisorParams { learn_in_contact: true, ..TaskSupervisorParams::default() };
+        let mut h = Harness::with_params::<TaskSupervisorBlock>(params, DT);
+        h.set_vec3("n_c", n()).set_vec3("p_d", Vector3::new(0.5, 0.0, 0.1)).set_bool("contact", false);
+        h.set_vec3("F_c", Vector3::new(0.0, 0.0, 0.9)).run(100);
+        assert!(h.bool("hold"), "approaching: held");
+        assert_eq!(h.f64("mode"), 0.0);
+        assert_eq!(h.vec3("p_ref"), Vector3::new(0.5, 0.0, 0.1));
+        // A 2 N touch, before (and without) the debounced contact: released in that tick.
+        h.set_vec3("F_c", Vector3::new(0.0, 0.0, 2.0)).tick();
+        assert!(!h.bool("hold"), "released in the tick the tool touches");
+        h.set_vec3("F_c", Vector3::zeros()).run(100);
+        assert!(!h.bool("hold"), "a later loss of contact does not hold again");
+        // Without the option, never held in run mode.
+        let mut h = Harness::with_defaults::<TaskSupervisorBlock>(DT);
+        h.set_vec3("n_c", n()).set_bool("contact", false).run(10);
+        assert!(!h.bool("hold"));
     }
 
     #[test]

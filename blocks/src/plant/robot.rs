@@ -74,6 +74,7 @@
 //! | `handle_offset` | `[0, 0, 0.04]` | m | handle point in the last joint's link frame |
 //! | `joint_damping` | 0.5 | N m s/rad | viscous joint friction |
 //! | `substeps` | 1 | 1 | fewest integration sub-steps per tick (RK4; more when the contact needs them) |
+//! | `surface_thickness` | 0 | m | the surface is a plate this thick: no contact deeper (0: a half-space) |
 //!
 //! The default `q0 = [0, -0.46394, 0, 1.42021, 0, -1.25744, 0]` rad (-26.6°, 81.4°,
 //! -72.0° on joints 2, 4, 6; the others 0) puts the LWR's tool tip at (0.55, 0, 0.35) m
@@ -115,6 +116,9 @@ params! {
         /// Fewest integration sub-steps per tick (fourth-order Runge-Kutta); more
         /// are taken when the contact's stiffness needs them.
         substeps: usize = 1, "1";
+        /// Thickness of the contact surface (a plate): no contact deeper than this (0: a
+        /// half-space, contact at any depth).
+        surface_thickness: f64 = 0.0, "m";
     }
 }
 
@@ -123,6 +127,8 @@ pub struct Robot {
     sim: ArmSim,
     obs: Observation,
     quat: [f64; 4],
+    /// Plate thickness of the contact surface (m; 0: half-space).
+    thickness: f64,
 }
 
 const TAU: usize = 0;
@@ -205,7 +211,8 @@ impl BlockKind for Robot {
         sim.joint_damping = p.joint_damping;
         sim.substeps = p.substeps;
         sim.handle = Vector3::from(p.handle_offset);
-        Ok(Self { sim, obs: Observation::new(n), quat: [0.0, 0.0, 0.0, 1.0] })
+        let thickness = check::non_negative("surface_thickness", p.surface_thickness)?;
+        Ok(Self { sim, obs: Observation::new(n), quat: [0.0, 0.0, 0.0, 1.0], thickness })
     }
 }
 
@@ -282,7 +289,10 @@ impl Block for Robot {
     }
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
-        let surface = Surface::from_signals(u.slice(NORMAL), u.slice(POINT), u.slice(MATERIAL));
+        let mut surface = Surface::from_signals(u.slice(NORMAL), u.slice(POINT), u.slice(MATERIAL));
+        if self.thickness > 0.0 {
+            surface.thickness = self.thickness;
+        }
         let f_h = u.vec3(F_H);
         let f_h = if f_h.iter().all(|x| x.is_finite()) { f_h } else { Vector3::zeros() };
         let t_h = u.vec3(T_H);

@@ -66,6 +66,7 @@
 //!
 use super::gains::k_max;
 use super::inertia::TaskInertia;
+use super::joint_limits::JointLimits;
 use super::null_space::NullSpace;
 use super::orientation::{desired_orientation, orientation_error, rotation_vector};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
@@ -210,6 +211,10 @@ pub struct HybridCore {
     f_c_lp: Option<Vector3<f64>>,
     /// Buffer: `M^{-1} J^T ñ` (n).
     minv_jt_n: Vec<f64>,
+    /// The joint-limit barrier (off by default).
+    joint_limits: JointLimits,
+    /// Buffer: the barrier's torque this tick (n).
+    tau_lim: Vec<f64>,
 }
 
 /// The errors and forces of one tick, to measure the work of the held forces.
@@ -260,8 +265,10 @@ impl HybridCore {
             q_rest_set,
             prev: None,
             pending: None,
+            joint_limits: JointLimits::default(),
             f_c_lp: None,
             minv_jt_n: vec![0.0; n],
+            tau_lim: vec![0.0; n],
         }
     }
 
@@ -300,7 +307,13 @@ impl HybridCore {
     /// The normal force that cancels the normal acceleration the wrench `w_m` and the
     /// tangential forces cause (see the module docs): `(w·W_m, w·W_ext + y·τ_f) / c`,
     /// with `w = A ñ`, `y = M^{-1} J^T ñ`, `c = ñ·A ñ`; `(0, 0)` if `c` is not positive.
-    fn normal_coupling(&mut self, u: &ControlInput, n_t: &Vector3<f64>, w_m: &Vector6<f64>, ext: &Vector6<f64>) -> (f64, f64) {
+    fn normal_coupling(
+        &mut self,
+        u: &ControlInput,
+        n_t: &Vector3<f64>,
+        w_m: &Vector6<f64>,
+        ext: &Vector6<f64>,
+    ) -> (f64, f64) {
         let n = self.n;
         for (k, y) in self.minv_jt_n.iter_mut().enumerate() {
             *y = (0..3).map(|r| u.j[r + 6 * k] * n_t[r]).sum();
@@ -314,10 +327,11 @@ impl HybridCore {
         if !(c > 0.0 && c.is_finite()) {
             return (0.0, 0.0);
         }
-        let friction: f64 =
-            (0..n).map(|k| -self.gains.joint_friction * u.qdot[k] * self.minv_jt_n[k]).sum();
+        let friction: f64 = (0..n).map(|k| -self.gains.joint_friction * u.qdot[k] * self.minv_jt_n[k]).sum();
         let ext = w.dot(ext) + friction;
-        let (s_m, s_ext) = (w.dot(w_m) / c, ext / c);
+        // The joint-limit barrier is the controller's own torque, cancelled along ñ as W_m.
+        let barrier: f64 = (0..n).map(|k| self.tau_lim[k] * self.minv_jt_n[k]).sum();
+        let (s_m, s_ext) = ((w.dot(w_m) + barrier) / c, ext / c);
         if s_m.is_finite() && s_ext.is_finite() {
             (s_m, s_ext)
         } else {
@@ -352,6 +366,8 @@ impl HybridCore {
         // brings the tool onto a surface it does not touch yet.
         let f_c_lp = self.filtered_force(u, dt);
         let in_contact = f_c_lp.norm() >= g.contact_force;
+        self.tau_lim.fill(0.0);
+        self.joint_limits.add_torque(&u.q[..self.n], &u.qdot[..self.n], &mut self.tau_lim);
         let p_task = plane_projector(&u.r);
         let p = if in_contact { p_task } else { Matrix3::identity() };
         let p_n = Matrix3::identity() - p_task;
@@ -413,8 +429,16 @@ impl HybridCore {
         }
         let q_rest: &[f64] = if self.q_rest_set { &self.q_rest } else { u.q };
         self.null_space.add_torque(&self.inertia, u.j, u.q, u.qdot, q_rest, g.k_null, g.d_null, tau);
+        for (t, l) in tau.iter_mut().zip(&self.tau_lim) {
+            *t += l;
+        }
 
         ControlOutput { p_var, p_diss, p_var_now, p_diss_now, f_e, x_err, wrench }
+    }
+
+    /// Sets the joint-limit barrier (see [`JointLimits`]).
+    pub fn set_joint_limits(&mut self, limits: JointLimits) {
+        self.joint_limits = limits;
     }
 
     /// Advances the state by `dt`: keeps what this tick's [`Self::output`] held,

@@ -392,7 +392,15 @@ fn decoupled_normal_force_ignores_the_motion_and_the_friction() {
     // the normal acceleration zero, -ñ·A W / ñ·A ñ, is eq. (20)'s F_d whatever the in-plane
     // spring, damper and tangential friction.
     let (n, quat) = tilted(0.0);
-    let a = Matrix6::from_fn(|r, c| if r == c { 1.0 } else if r < 3 && c < 3 { 0.3 } else { 0.05 });
+    let a = Matrix6::from_fn(|r, c| {
+        if r == c {
+            1.0
+        } else if r < 3 && c < 3 {
+            0.3
+        } else {
+            0.05
+        }
+    });
     let m = a * a.transpose() + Matrix6::identity(); // J = I: M = Λ
     let gains = HybridGains { k_p: 0.0, k_i: 0.0, joint_friction: 0.4, ..no_posture() };
     let mut core = HybridCore::new(6, gains, None);
@@ -404,8 +412,8 @@ fn decoupled_normal_force_ignores_the_motion_and_the_friction() {
     u.v = Vector3::new(0.05, 0.02, 0.0);
     u.f_ref = n * 10.0;
     u.f_c = -n * 10.0 + Vector3::new(-1.5, 0.7, 0.0); // pressing 10 N, with friction
-    // The observer's estimate: friction, a moment (of the person's hand), and the normal
-    // contact force, which the decoupling leaves alone.
+                                                      // The observer's estimate: friction, a moment (of the person's hand), and the normal
+                                                      // contact force, which the decoupling leaves alone.
     u.f_ext = Vector6::new(-1.5, 0.7, 10.0, 0.2, -0.1, 0.05);
     let qdot = [0.05, 0.02, 0.0, 0.1, -0.2, 0.3];
     u.qdot = &qdot;

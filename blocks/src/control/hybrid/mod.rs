@@ -76,6 +76,7 @@
 pub mod core;
 pub mod gains;
 pub mod inertia;
+pub mod joint_limits;
 pub mod null_space;
 pub mod orientation;
 
@@ -85,6 +86,7 @@ mod core_tests;
 mod passivity_tests;
 
 pub use self::core::{ControlInput, ControlOutput, HybridCore, HybridGains};
+pub use self::joint_limits::JointLimits;
 
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -123,6 +125,16 @@ params! {
         integral_leak: f64 = 1.0, "s";
         /// Viscous joint friction of the model (`τ_f = -d q̇`), decoupled from the normal force.
         joint_friction: f64 = 0.0, "N m s/rad";
+        /// Lower joint limits of the barrier (empty: no barrier; not in the paper).
+        q_min: Vec<f64> = Vec::new(), "rad";
+        /// Upper joint limits of the barrier (empty: no barrier).
+        q_max: Vec<f64> = Vec::new(), "rad";
+        /// Zone before a joint limit where the barrier pushes back.
+        limit_margin: f64 = 0.2, "rad";
+        /// Barrier stiffness.
+        limit_stiffness: f64 = 200.0, "N m/rad";
+        /// Barrier damping (toward the limit only).
+        limit_damping: f64 = 5.0, "N m s/rad";
     }
 }
 
@@ -220,7 +232,21 @@ impl BlockKind for HybridController {
             integral_leak: check::non_negative("integral_leak", p.integral_leak)?,
             joint_friction: check::non_negative("joint_friction", p.joint_friction)?,
         };
-        Ok(Self { n: p.joints, core: HybridCore::new(p.joints, gains, q_rest) })
+        check::all_finite("q_min", &p.q_min)?;
+        check::all_finite("q_max", &p.q_max)?;
+        let limits_given = !(p.q_min.is_empty() && p.q_max.is_empty());
+        if limits_given && (p.q_min.len() != p.joints || p.q_max.len() != p.joints) {
+            return Err(ParamError::new("q_min", format!("q_min and q_max need `joints` = {} values each", p.joints)));
+        }
+        let mut core = HybridCore::new(p.joints, gains, q_rest);
+        core.set_joint_limits(JointLimits {
+            q_min: p.q_min.clone(),
+            q_max: p.q_max.clone(),
+            margin: if limits_given { check::non_negative("limit_margin", p.limit_margin)? } else { 0.0 },
+            stiffness: check::non_negative("limit_stiffness", p.limit_stiffness)?,
+            damping: check::non_negative("limit_damping", p.limit_damping)?,
+        });
+        Ok(Self { n: p.joints, core })
     }
 }
 

@@ -1,14 +1,16 @@
 //! Penalty contact between the tool tip and a plane.
 //!
 //! With the plane's inward unit normal `n` (pointing into the surface) through
-//! `point`, the penetration is `d = (p - point) · n`. If `d > 0`:
+//! `point`, the penetration is `d = (p - point) · n`. If `0 < d <= thickness`:
 //! - normal force magnitude `f_n = max(0, k d + c ḋ)`, `ḋ = v · n` (a spring-damper
 //!   that only pushes);
 //! - regularised Coulomb friction `F_t = -mu f_n v_t / sqrt(|v_t|² + v_eps²)`,
 //!   `v_t = v - (v · n) n`;
 //! - force of the surface on the tool `F = -f_n n + F_t`.
 //!
-//! Otherwise `F = 0`.
+//! Otherwise `F = 0`. The surface is a plate of `thickness` (infinite: the half-space): a tool
+//! deeper than that is under the plate, not in it (a table above the tool's start would
+//! otherwise press it with `k d`, 3000 N for 15 cm at the first tick).
 
 use nalgebra::Vector3;
 
@@ -27,6 +29,8 @@ pub struct Surface {
     pub friction: f64,
     /// Friction regularisation speed `v_eps` (m/s).
     pub v_eps: f64,
+    /// Thickness of the plate (m; infinite: a half-space): no contact deeper than that.
+    pub thickness: f64,
 }
 
 impl Surface {
@@ -39,6 +43,7 @@ impl Surface {
             damping: 0.0,
             friction: 0.0,
             v_eps: 0.0,
+            thickness: f64::INFINITY,
         }
     }
 
@@ -60,6 +65,7 @@ impl Surface {
             damping: material[1],
             friction: material[2],
             v_eps: material[3],
+            thickness: f64::INFINITY,
         }
     }
 
@@ -68,10 +74,15 @@ impl Surface {
         (p - self.point).dot(&self.normal)
     }
 
+    /// A penetration `d` in contact: `0 < d <= thickness`.
+    pub fn touches(&self, d: f64) -> bool {
+        d > 0.0 && d <= self.thickness
+    }
+
     /// Force of the surface on a tool tip at `p` moving with velocity `v` (N, base frame).
     pub fn force(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
         let d = self.penetration(p);
-        if d <= 0.0 || self.stiffness <= 0.0 {
+        if !self.touches(d) || self.stiffness <= 0.0 {
             return Vector3::zeros();
         }
         let n = &self.normal;
@@ -118,5 +129,16 @@ mod tests {
     fn zero_normal_disables_contact() {
         let s = Surface::from_signals(&[0.0; 3], &[0.0; 3], &[0.0; 4]);
         assert_eq!(s.force(&Vector3::new(0.0, 0.0, -1.0), &Vector3::zeros()), Vector3::zeros());
+    }
+
+    #[test]
+    fn a_plate_does_not_touch_a_tool_under_it() {
+        let mut s = Surface::from_signals(&[0.0, 0.0, -1.0], &[0.5, 0.0, 0.3], &[20000.0, 100.0, 0.2, 0.01]);
+        let deep = Vector3::new(0.5, 0.0, 0.15); // 15 cm below the top
+        assert!(s.force(&deep, &Vector3::zeros())[2] > 2000.0, "half-space: pressed out");
+        s.thickness = 0.05;
+        assert_eq!(s.force(&deep, &Vector3::zeros()), Vector3::zeros());
+        let shallow = Vector3::new(0.5, 0.0, 0.299);
+        assert!((s.force(&shallow, &Vector3::zeros())[2] - 20.0).abs() < 1e-9);
     }
 }

@@ -358,7 +358,7 @@ impl ArmSim {
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
         if self.surface.stiffness > 0.0 {
-            if self.surface.penetration(&tip) > 0.0 {
+            if self.surface.touches(self.surface.penetration(&tip)) {
                 let f_n = -f_c.dot(&self.surface.normal);
                 self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
             } else {
