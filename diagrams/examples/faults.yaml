@@ -118,7 +118,7 @@ blocks:
     kind: task_supervisor
     # contact lost for more than 3 s while running: the safe stop (the 20 ms spike loses it ~1.6 s)
     params: {lift: 0.10, contact_timeout: 3.0}
-    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d}
+    inputs: {pause: operator.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d, F_c: ft.F_c}
   controller:
     kind: hybrid_controller
     inputs:
