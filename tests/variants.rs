@@ -168,5 +168,8 @@ fn ellipse() {
 fn vertical_window_circle() {
     let s = script("pattern: circle, size: 0.08, period: 4.0, force: 10.0");
     let set = ["surface.normal=[1, 0, 0]", "surface.point=[0.70, 0.0, 0.45]", &s];
-    check_variant("vertical window", &set, 4.0, 45.0);
+    // 50 s: the approach to the window takes 10 s, and 45 s left room for kappa 0.99 within 7
+    // periods only (demonstration + 1 s hold + 6 s alone), stricter than the 8 periods of the
+    // other variants and of the sweep's criterion.
+    check_variant("vertical window", &set, 4.0, 50.0);
 }

@@ -34,8 +34,14 @@
 //!   `beta_i1 = 0` the phase is defined: it locks with `alpha_i1 > 0` equal to the
 //!   first-harmonic amplitude (the phase absorbs the sine part). The sine amplitudes
 //!   of the higher harmonics (`c >= 2`, `M > 1`) follow eq. (8).
-//! - `omega_i >= 0` (the paper's constraint) is enforced by clamping after every
-//!   integration step.
+//! - `omega_i >= omega_min` is enforced by clamping after every integration step (the
+//!   paper's constraint is `omega_i >= 0`; `omega_min` = 2 pi / 12 s by default, 0 gives the
+//!   printed form): an oscillator driven by a non-periodic motion (the approach to a window)
+//!   collapsed to 0, where its phase stands still, and took 12 s to lock again.
+//! - With `amplitude_ref > 0` (default 0.08 m, the paper's circle) the coupling is
+//!   `a amplitude_ref / max(|alpha_1|, amplitude_ref / 4)` instead of `a`: the pull `a e` is
+//!   proportional to the amplitude, so small patterns locked slowly and `kappa` froze
+//!   `Omega` before it had settled (README: deviations, with the measurements).
 //! - Initial state: `phi_i = 0`, `omega_i = omega0` (parameter, default
 //!   `2 pi 0.3` rad/s), every amplitude 0 except the DC term `alpha_i0`, which is
 //!   set to the first position sample. Starting the DC term at 0 would feed the
@@ -70,6 +76,8 @@
 //! | `m` | 1 (paper) | | Fourier components `M` |
 //! | `omega0` | 2 pi 0.3 | rad/s | initial frequency |
 //! | `max_step` | 0.001 | s | longest integration sub-step |
+//! | `omega_min` | 2 pi / 12 | rad/s | floor of every `omega_i` (paper: 0) |
+//! | `amplitude_ref` | 0.08 | m | amplitude at which the coupling is `a` (0: always `a`) |
 
 use pa_graph_engine::limits;
 use pa_graph_engine::{
@@ -94,6 +102,10 @@ pub struct AfoConfig {
     pub omega0: f64,
     /// Longest integration sub-step, s.
     pub max_step: f64,
+    /// Smallest frequency an oscillator may reach, rad/s (the paper: 0).
+    pub omega_min: f64,
+    /// Amplitude at which the coupling is the printed `a`, m (0: `a` at every amplitude).
+    pub amplitude_ref: f64,
 }
 
 /// Three adaptive frequency oscillators, eqs. (5)-(8). See the module docs.
@@ -122,13 +134,25 @@ fn estimate(m: usize, x: &[f64]) -> f64 {
     p_hat
 }
 
+/// The coupling `a` of eqs. (5)-(6) for one axis: the printed constant, or with
+/// `amplitude_ref > 0` scaled by `amplitude_ref / max(|alpha_1|, amplitude_ref / 4)`.
+fn coupling(cfg: &AfoConfig, x: &[f64]) -> f64 {
+    if cfg.amplitude_ref > 0.0 {
+        let amp = x[A0 + 1].abs().max(0.25 * cfg.amplitude_ref);
+        cfg.a * cfg.amplitude_ref / amp
+    } else {
+        cfg.a
+    }
+}
+
 /// Time derivative of one axis' state, eqs. (5)-(8), with gate `g = 1 - kappa`.
 fn deriv(cfg: &AfoConfig, x: &[f64], p: f64, g: f64, dx: &mut [f64]) {
     let m = cfg.m;
     let e = p - estimate(m, x);
     let (s1, c1) = x[PHI].sin_cos();
-    dx[PHI] = x[OMEGA] - g * cfg.a * e * s1; // eq. (5), gate on the coupling (module docs)
-    dx[OMEGA] = -g * cfg.a * e * s1; // eq. (6)
+    let a = coupling(cfg, x);
+    dx[PHI] = x[OMEGA] - g * a * e * s1; // eq. (5), gate on the coupling (module docs)
+    dx[OMEGA] = -g * a * e * s1; // eq. (6)
     let (mut c_prev, mut s_prev, mut c, mut s) = (1.0, 0.0, 1.0, 0.0);
     for h in 0..=m {
         dx[A0 + h] = g * cfg.eta * c * e; // eq. (7)
@@ -200,7 +224,7 @@ impl AfoBank {
         for (j, xi) in x.iter_mut().enumerate() {
             *xi += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         }
-        x[OMEGA] = x[OMEGA].max(0.0);
+        x[OMEGA] = x[OMEGA].max(cfg.omega_min); // omega_i >= 0 (paper), here >= omega_min
         x[PHI] = x[PHI].rem_euclid(TAU);
     }
 
@@ -248,6 +272,17 @@ params! {
         omega0: f64 = TAU * 0.3, "rad/s";
         /// Longest integration sub-step (RK4 sub-steps per tick = ceil(dt / max_step)).
         max_step: f64 = 0.001, "s";
+        /// Smallest frequency of every oscillator (the paper: 0). An oscillator driven by a
+        /// non-periodic motion (an approach, a grab) can collapse to 0, and from there its
+        /// phase stands still and it takes 10 s to lock again (module docs). 2 pi / 12 s:
+        /// task periods up to 12 s.
+        omega_min: f64 = TAU / 12.0, "rad/s";
+        /// The coupling is `a amplitude_ref / max(|alpha_1|, amplitude_ref / 4)`: eqs. (5)-(6)
+        /// pull the phase and the frequency by `a e`, proportional to the pattern's amplitude,
+        /// so a 3 cm circle locks 2.7 times slower than the paper's 8 cm one and kappa rises
+        /// before Omega has settled. Scaled by the learned first-harmonic amplitude, the
+        /// locking rate is the paper's at every size. 0: the printed constant `a`.
+        amplitude_ref: f64 = 0.08, "m";
     }
 }
 
@@ -273,7 +308,16 @@ impl BlockKind for AfoBankBlock {
         check::at_most("m", p.m, limits::MAX_KERNELS, "limits::MAX_KERNELS")?;
         check::non_negative("omega0", p.omega0)?;
         check::max_step("max_step", p.max_step, _ctx.dt)?;
-        let cfg = AfoConfig { a: p.a, eta: p.eta, m: p.m, omega0: p.omega0, max_step: p.max_step };
+        let omega_min = check::non_negative("omega_min", p.omega_min)?;
+        let cfg = AfoConfig {
+            a: p.a,
+            eta: p.eta,
+            m: p.m,
+            omega0: p.omega0,
+            max_step: p.max_step,
+            omega_min,
+            amplitude_ref: check::non_negative("amplitude_ref", p.amplitude_ref)?,
+        };
         Ok(Self { core: AfoBank::new(cfg) })
     }
 }
@@ -326,7 +370,15 @@ mod tests {
 
     fn default_core() -> AfoBank {
         let d = AfoBankParams::default();
-        AfoBank::new(AfoConfig { a: d.a, eta: d.eta, m: d.m, omega0: d.omega0, max_step: d.max_step })
+        AfoBank::new(AfoConfig {
+            a: d.a,
+            eta: d.eta,
+            m: d.m,
+            omega0: d.omega0,
+            max_step: d.max_step,
+            omega_min: d.omega_min,
+            amplitude_ref: d.amplitude_ref,
+        })
     }
 
     #[test]
@@ -402,20 +454,22 @@ mod tests {
     }
 
     #[test]
-    fn omega_never_negative() {
-        // An abrupt 0.5 m step after a sine drives the coupling hard.
-        let mut c = default_core();
-        let dt = 0.001;
-        let mut min = f64::INFINITY;
-        for k in 0..20_000 {
-            let t = k as f64 * dt;
-            let v = if t < 3.0 { 0.05 * (3.0 * t).sin() } else { 0.5 + 0.2 * (0.7 * t).sin().signum() };
-            c.step(dt, &[v, -v, 0.0], 0.0, false);
-            min = min.min(c.omega(0)).min(c.omega(1));
+    fn omega_never_below_its_floor() {
+        // An abrupt 0.5 m step after a sine drives the coupling hard: the frequencies reach the
+        // floor (the default 2 pi / 12 s, and the paper's 0) and never go below it.
+        for floor in [AfoBankParams::default().omega_min, 0.0] {
+            let mut c = AfoBank::new(AfoConfig { omega_min: floor, ..default_core().cfg });
+            let dt = 0.001;
+            let mut min = f64::INFINITY;
+            for k in 0..20_000 {
+                let t = k as f64 * dt;
+                let v = if t < 3.0 { 0.05 * (3.0 * t).sin() } else { 0.5 + 0.2 * (0.7 * t).sin().signum() };
+                c.step(dt, &[v, -v, 0.0], 0.0, false);
+                min = min.min(c.omega(0)).min(c.omega(1));
+            }
+            assert_eq!(min, floor);
+            assert!(c.omega(0).is_finite() && c.omega(1).is_finite());
         }
-        // The scenario does push omega onto its bound, and never below.
-        assert_eq!(min, 0.0);
-        assert!(c.omega(0).is_finite() && c.omega(1).is_finite());
     }
 
     #[test]
