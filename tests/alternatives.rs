@@ -86,8 +86,8 @@ fn run(swap: &[(&str, &str)], set: &[Override]) -> Row {
 /// The normal estimator's parameters in fig2.yaml.
 const NORMAL_PARAMS: &str = "params: {debounce: 0.8, gamma_n: 600.0, beta_n: 3.0, force_tau: 0.05}";
 /// The hybrid controller's parameters in fig2.yaml (the impedance controller has no friction
-/// compensation parameter).
-const CONTROLLER_PARAMS: &str = "params: {joint_friction: 0.5}";
+/// compensation and no joint-limit barrier parameters).
+const CONTROLLER_PARAMS: &str = "params: {joint_friction: 0.5, q_min: [-2.96706, -2.0944, -2.96706, -2.0944, -2.96706, -2.0944, -2.96706], q_max: [2.96706, 2.0944, 2.96706, 2.0944, 2.96706, 2.0944, 2.96706]}";
 
 /// The `--set` overrides of the README's "swap one line" command (section "Alternative
 /// kinds"): the test runs what the README shows.

@@ -169,7 +169,7 @@ fn envelope_ci_subset_passes() {
 const CI_SUBSET: [&str; 13] = [
     "rotating_surface",
     "tilt_x_30",
-    "door_y_circle",
+    "table_low_circle",
     "window_x_circle",
     "figure8_3cm",
     "circle_T4.0",

@@ -37,6 +37,7 @@
 //! | `p0` | `[0.55, 0, 0.35]` | m | initial tip position (the `robot`'s default), at rest, tool +z down |
 //! | `joint_damping` | 0.5 | N s/m, N m s/rad | `d` (the `robot`'s default joint friction) |
 //! | `substeps` | 1 | 1 | fewest integration sub-steps per tick |
+//! | `surface_thickness` | 0 | m | the surface is a plate this thick: no contact deeper (0: a half-space) |
 
 use super::dynamics::contact::Surface;
 use nalgebra::{UnitQuaternion, Vector3};
@@ -116,6 +117,8 @@ params! {
         joint_damping: f64 = 0.5, "N s/m";
         /// Fewest integration sub-steps per tick (more when the contact's stiffness needs them).
         substeps: usize = 1, "1";
+        /// The surface is a plate this thick: no contact deeper (0: a half-space), as the `robot`'s.
+        surface_thickness: f64 = 0.0, "m";
     }
 }
 
@@ -123,6 +126,8 @@ params! {
 pub struct PointMass {
     sim: PointMassSim,
     n: usize,
+    /// Plate thickness of the contact surface (m; 0: half-space).
+    thickness: f64,
 }
 
 const TAU: usize = 0;
@@ -159,7 +164,8 @@ impl BlockKind for PointMass {
             substeps: p.substeps,
             surface: Surface::none(),
         };
-        Ok(Self { sim, n: p.joints })
+        let thickness = check::non_negative("surface_thickness", p.surface_thickness)?;
+        Ok(Self { sim, n: p.joints, thickness })
     }
 }
 
@@ -251,7 +257,10 @@ impl Block for PointMass {
     }
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
-        let surface = Surface::from_signals(u.slice(NORMAL), u.slice(POINT), u.slice(MATERIAL));
+        let mut surface = Surface::from_signals(u.slice(NORMAL), u.slice(POINT), u.slice(MATERIAL));
+        if self.thickness > 0.0 {
+            surface.thickness = self.thickness;
+        }
         let finite = |v: Vector3<f64>| if v.iter().all(|x| x.is_finite()) { v } else { Vector3::zeros() };
         let tau = u.slice(TAU);
         // the disturbance [F_d; T_d] acts at the tip, which is the handle: added to F_h, T_h

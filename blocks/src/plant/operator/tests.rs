@@ -374,7 +374,7 @@ blocks:
   contact: {kind: constant, params: {value: true}}
   supervisor:
     kind: task_supervisor
-    inputs: {pause: operator.pause, contact: contact.y, p: tip.y, n_c: surface.normal, p_d: tip.y, v_d: vel.y, F_d: vel.y}
+    inputs: {pause: operator.pause, contact: contact.y, p: tip.y, n_c: surface.normal, p_d: tip.y, v_d: vel.y, F_d: vel.y, F_c: vel.y}
 ";
 
 #[test]
