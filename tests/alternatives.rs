@@ -109,10 +109,13 @@ fn periods(t: Option<f64>) -> String {
     t.map_or("never".to_string(), |t| format!("{:.1}", t / T_CIRCLE))
 }
 
+/// One alternative: its table label, the text swaps in fig2.yaml, the `--set` overrides.
+type Alternative<'a> = (&'a str, Vec<(&'a str, &'a str)>, Vec<Override>);
+
 #[test]
 fn each_alternative_swaps_in_and_does_what_it_is_for() {
     let set = |s: &str| vec![Override::parse(s).unwrap()];
-    let rows: Vec<(&str, Vec<(&str, &str)>, Vec<Override>)> = vec![
+    let rows: Vec<Alternative> = vec![
         ("paper: normal_estimator, frequency_extractor, hybrid_controller, robot", vec![], vec![]),
         // the kind, and the normal estimator's own gains (gamma_n, beta_n) left out
         (

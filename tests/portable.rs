@@ -34,7 +34,8 @@ fn a_missing_urdf_file_is_named_by_its_absolute_path() {
     std::fs::write(sub.join("wipe.yaml"), wipe).unwrap();
     let fig2 = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/fig2.yaml")).unwrap();
     assert!(fig2.contains("    kind: robot\n    params: {"));
-    let fig2 = fig2.replacen("    kind: robot\n    params: {", "    kind: robot\n    params: {urdf: arms/lwr.urdf, ", 1);
+    let fig2 =
+        fig2.replacen("    kind: robot\n    params: {", "    kind: robot\n    params: {urdf: arms/lwr.urdf, ", 1);
     std::fs::write(sub.join("fig2.yaml"), fig2).unwrap();
     let out = cli(dir.path(), &["check", "diagrams/wipe.yaml"]);
     assert!(!out.status.success());
