@@ -69,14 +69,19 @@ impl Block for Gain {
     }
 
     fn lower(&self) -> Option<Lowered> {
-        let mut c = Code::default();
-        for (e, k) in self.k.iter().enumerate() {
-            let (k, u) = (c.konst(*k), c.input(0, e));
-            let y = c.mul(k, u);
-            c.output(0, e, y);
-        }
-        Some(Lowered { output: c, ..Default::default() })
+        Some(lowered_gain(&self.k))
     }
+}
+
+/// `y = k u` element-wise as compiled code (the fused path of `gain` and `unit_convert`).
+pub(crate) fn lowered_gain(k: &[f64]) -> Lowered {
+    let mut c = Code::default();
+    for (e, k) in k.iter().enumerate() {
+        let (k, u) = (c.konst(*k), c.input(0, e));
+        let y = c.mul(k, u);
+        c.output(0, e, y);
+    }
+    Lowered { output: c, ..Default::default() }
 }
 
 #[cfg(test)]

@@ -14,9 +14,9 @@
 //!
 //! Equation: `y_i = k_i u_i`.
 
-use super::gain::gain;
+use super::gain::{gain, lowered_gain};
 use super::signal_type::{signal_type, Family, ScalarOrList};
-use pa_graph_engine::kernel::{Code, Lowered};
+use pa_graph_engine::kernel::Lowered;
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
@@ -95,13 +95,7 @@ impl Block for UnitConvert {
     }
 
     fn lower(&self) -> Option<Lowered> {
-        let mut c = Code::default();
-        for (e, k) in self.k.iter().enumerate() {
-            let (k, u) = (c.konst(*k), c.input(0, e));
-            let y = c.mul(k, u);
-            c.output(0, e, y);
-        }
-        Some(Lowered { output: c, ..Default::default() })
+        Some(lowered_gain(&self.k))
     }
 }
 
