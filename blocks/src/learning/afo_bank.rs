@@ -44,11 +44,17 @@
 //!   `Omega` before it had settled (README: deviations, with the measurements).
 //! - Initial state: `phi_i = 0`, `omega_i = omega0` (parameter, default
 //!   `2 pi 0.3` rad/s), every amplitude 0 except the DC term `alpha_i0`, which is
-//!   set to the first position sample. Starting the DC term at 0 would feed the
-//!   absolute position (e.g. 0.5 m) into the coupling `a e sin(phi)` as a 25 rad/s^2
-//!   kick on `omega`; starting it at the first sample makes an axis without motion
-//!   exactly stationary (`e = 0`), so its `omega` stays at `omega0`, which is what
-//!   `frequency_extractor` needs to discard it.
+//!   set to the first position sample taken while learning (`hold` false). Starting
+//!   the DC term at 0 would feed the absolute position (e.g. 0.5 m) into the coupling
+//!   `a e sin(phi)` as a 25 rad/s^2 kick on `omega`; starting it at the first sample
+//!   makes an axis without motion exactly stationary (`e = 0`), so its `omega` stays at
+//!   `omega0`, which is what `frequency_extractor` needs to discard it. Not at the very
+//!   first sample: in `diagrams/fig2.yaml` learning is held until the tool touches the
+//!   surface, and the position learned is the tip in the estimated surface frame; for a
+//!   door facing y the tip starts 0.35 m from the door, so a DC term set at t = 0 was
+//!   0.35 m off when learning began and the in-plane oscillator collapsed to `omega_min`
+//!   (`Omega` 67 % off, never taken over). From the first learning sample: 5.8 periods,
+//!   0.9 % (README: deviations).
 //! - The phases are wrapped to [0, 2 pi) (output `phi` too), which keeps their
 //!   precision over hours.
 //! - Integration: classical Runge-Kutta 4 over each tick, with `p` held over the
@@ -184,7 +190,8 @@ impl AfoBank {
         if !p.iter().all(|v| v.is_finite()) {
             return;
         }
-        if !self.initialised {
+        // The DC terms start at the first sample taken while learning (module docs).
+        if !self.initialised && !hold {
             for (x, pi) in self.x.iter_mut().zip(p) {
                 x[A0] = *pi;
             }
@@ -451,6 +458,24 @@ mod tests {
         }
         let after: Vec<f64> = ["omega", "phi", "p_hat", "alpha0"].iter().flat_map(|n| h.get(n).to_vec()).collect();
         assert_eq!(before, after);
+    }
+
+    #[test]
+    fn the_dc_terms_start_at_the_first_sample_taken_while_learning() {
+        let mut c = default_core();
+        // Held (the approach): nothing is learned, not even the DC terms.
+        for _ in 0..100 {
+            c.step(0.001, &[0.1, 0.35, 0.1], 0.0, true);
+        }
+        let held = default_core();
+        assert_eq!(c.state(1), held.state(1));
+        // The first sample while learning sets them.
+        c.step(0.001, &[0.02, -0.01, 0.003], 0.0, false);
+        assert_eq!((c.alpha(0, 0), c.alpha(1, 0), c.alpha(2, 0)), (0.02, -0.01, 0.003));
+        // And only that one: a hold again and a new position do not reset them.
+        c.step(0.001, &[0.5, 0.5, 0.5], 0.0, true);
+        c.step(0.001, &[0.3, 0.3, 0.3], 0.0, false);
+        assert!((c.alpha(1, 0) - -0.01).abs() < 1e-3, "{}", c.alpha(1, 0));
     }
 
     #[test]

@@ -46,6 +46,20 @@
 //! eq. (9) as `max(omega_i, omega_floor)` (`omega_floor` = 0.1 rad/s, a period of
 //! a minute): a frequency near zero is never the fundamental, as Sec. II-C intends.
 //!
+//! # The frequencies' mean over one period
+//! With `mean_periods > 0` (default 1) each `omega_i` enters eq. (9) as its mean over the
+//! last `mean_periods` of its own periods, `n_i = mean_periods 2 pi / (omega_bar_i dt)`
+//! samples (`omega_bar_i` the mean so far; see [`super::period_mean`]). An oscillator
+//! ripples at the frequency of its signal whenever the signal is not a pure sinusoid plus
+//! offset (more harmonics than `M`, a distorted demonstration) or not yet locked; eq. (9)
+//! takes the minimum of the rippling `omega_i`, which biases `Omega` low, and the automation
+//! level freezes it at whatever phase of the ripple it reaches 0.99. Measured on a circle
+//! demonstrated on a door facing y (`door_y_circle`, 4 s): both in-plane oscillators rippled
+//! by +-4 % at 0.25 Hz for the whole demonstration, `Omega` sat 3 % low and froze 7.6 % low.
+//! A mean over exactly one period has zeros at every multiple of that frequency: `Omega`
+//! froze 0.9 % off (README: deviations). The samples are taken, and frozen, with the
+//! variances' (below). 0 gives eq. (9) on the instantaneous `omega_i`, as printed.
+//!
 //! # Ports
 //! | port | dir | type | unit | feedthrough | |
 //! |---|---|---|---|---|---|
@@ -66,12 +80,18 @@
 //! | `n_v` | 2000 (paper) | samples | window `N_v` |
 //! | `a_s` | 1e5 (= the paper's 10, relative to `p0`) | 1/m^2 | sigmoid steepness |
 //! | `p0` | 1e-4 (paper) | m^2 | variance threshold |
+//! | `omega_floor` | 0.1 | rad/s | smallest `omega_i` taken into eq. (9) |
+//! | `freeze_above` | 0.99 | 1 | no new samples from this `kappa` on |
+//! | `mean_periods` | 1 (paper: 0) | periods | `omega_i` averaged over this many of its periods |
+//! | `max_period` | 12 | s | longest period the mean covers (buffer length) |
 
+use super::period_mean::PeriodMean;
 use super::sliding_variance::SlidingVariance;
 use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
+use std::f64::consts::TAU;
 
 /// `ln(1/(1 + exp(-x)))`, the log of the logistic sigmoid, without overflow.
 fn log_sigmoid(x: f64) -> f64 {
@@ -166,6 +186,11 @@ params! {
         /// `hold`. Below 1 so that the short dips of kappa when the tool touches a rotated
         /// surface after a pause do not feed the approach motion into it.
         freeze_above: f64 = 0.99, "1";
+        /// Each `omega_i` enters eq. (9) as its mean over the last `mean_periods` of its own
+        /// periods `2 pi / omega_i` (module docs); 0: the instantaneous `omega_i`, as printed.
+        mean_periods: f64 = 1.0, "1";
+        /// Longest period the mean covers (its buffer: `mean_periods max_period / dt` samples).
+        max_period: f64 = 12.0, "s";
     }
 }
 
@@ -173,6 +198,10 @@ params! {
 pub struct FrequencyExtractorBlock {
     core: FrequencyExtractor,
     freeze_above: f64,
+    /// The means of the frequencies over their periods (`mean_periods > 0`).
+    means: Option<[PeriodMean; 3]>,
+    /// Samples per period at 1 rad/s times `mean_periods`: `mean_periods 2 pi / dt`.
+    samples_per_rad: f64,
 }
 
 const IN_P: usize = 0;
@@ -194,9 +223,23 @@ impl BlockKind for FrequencyExtractorBlock {
         check::positive("a_s", p.a_s)?;
         check::non_negative("p0", p.p0)?;
         check::non_negative("omega_floor", p.omega_floor)?;
+        let mean_periods = check::non_negative("mean_periods", p.mean_periods)?;
+        let max_period = check::positive("max_period", p.max_period)?;
+        let means = if mean_periods > 0.0 {
+            let cap = (mean_periods * max_period / _ctx.dt).ceil();
+            if cap > limits::MAX_WINDOW as f64 {
+                return Err(ParamError::new("max_period", "mean_periods max_period / dt exceeds limits::MAX_WINDOW"));
+            }
+            let m = PeriodMean::new(cap as usize);
+            Some([m.clone(), m.clone(), m])
+        } else {
+            None
+        };
         Ok(Self {
             core: FrequencyExtractor::new(p.n_v, p.a_s, p.p0, p.omega_floor),
             freeze_above: check::in_range("freeze_above", p.freeze_above, 0.0, 1.0)?,
+            means,
+            samples_per_rad: mean_periods * TAU / _ctx.dt,
         })
     }
 }
@@ -221,7 +264,12 @@ impl Block for FrequencyExtractorBlock {
 
     fn output(&mut self, _tick: &Tick, u: &Inputs, y: &mut Outputs) {
         let w = u.slice(IN_OMEGA);
-        let omega = [w[0], w[1], w[2]];
+        let mut omega = [w[0], w[1], w[2]];
+        if let Some(means) = &self.means {
+            for (o, m) in omega.iter_mut().zip(means) {
+                *o = m.mean().unwrap_or(*o);
+            }
+        }
         let (o, p_bar) = self.core.extract(&omega);
         y.set_f64(OUT_OMEGA, o);
         y.set_slice(OUT_PV, &self.core.variances());
@@ -234,6 +282,16 @@ impl Block for FrequencyExtractorBlock {
         // (kappa >= freeze_above) and during a pause, whose lift-off would make the idle axis vary.
         if u.f64(IN_KAPPA) < self.freeze_above && !u.bool(IN_HOLD) && p.iter().all(|x| x.is_finite()) {
             self.core.push(p);
+            if let Some(means) = &mut self.means {
+                let w = u.slice(IN_OMEGA);
+                for (m, &wi) in means.iter_mut().zip(w) {
+                    if wi.is_finite() {
+                        // One period of the frequency's own mean so far (the sample itself first).
+                        let w_mean = m.mean().unwrap_or(wi).max(self.core.omega_floor).max(1e-9);
+                        m.push(wi, (self.samples_per_rad / w_mean).round() as usize);
+                    }
+                }
+            }
         }
     }
 }
@@ -342,9 +400,73 @@ mod tests {
         assert_eq!(h.f64("Omega"), 1.5);
     }
 
+    /// The worst and the mean relative error of Omega over the last of 3 periods of a circle at
+    /// `w` whose two oscillators ripple by 4 % at `w`, in quadrature (so that eq. (9)'s minimum
+    /// is biased low), with `mean_periods`.
+    fn rippling_circle(mean_periods: f64) -> (f64, f64) {
+        let params = FrequencyExtractorParams { mean_periods, ..Default::default() };
+        let mut h = Harness::with_params::<FrequencyExtractorBlock>(params, 0.001);
+        let w = TAU / 4.0;
+        let (mut worst, mut sum) = (0.0_f64, 0.0);
+        for k in 0..12_000 {
+            let t = h.time();
+            let p = Vector3::new(0.08 * (w * t).cos(), 0.08 * (w * t).sin(), 0.0);
+            let omega = Vector3::new(w * (1.0 + 0.04 * (w * t).sin()), w * (1.0 + 0.04 * (w * t).cos()), 0.5);
+            h.set_vec3("p", p).set_vec3("omega", omega).tick();
+            if k >= 8000 {
+                let err = h.f64("Omega") / w - 1.0;
+                worst = if err.abs() > worst.abs() { err } else { worst };
+                sum += err;
+            }
+        }
+        (worst, sum / 4000.0)
+    }
+
+    #[test]
+    fn the_mean_over_one_period_cancels_a_ripple_at_the_signal_frequency() {
+        // Eq. (9) on the instantaneous frequencies: the minimum of the two ripples, 4 % low at
+        // worst and 1.8 % (0.04 * 2^(1/2) / pi) low on average. Over one period: exact up to the
+        // window's one-sample rounding.
+        let (worst, mean) = rippling_circle(0.0);
+        eprintln!(
+            "rippling circle as printed: Omega {:.2} % off at worst, {:.2} % on average",
+            worst * 100.0,
+            mean * 100.0
+        );
+        assert!(worst < -0.039 && mean < -0.017, "{worst} {mean}");
+        let (worst, mean) = rippling_circle(1.0);
+        eprintln!("with the mean: {:.4} % at worst, {:.4} % on average", worst * 100.0, mean * 100.0);
+        assert!(worst.abs() < 1e-3 && mean.abs() < 1e-3, "{worst} {mean}");
+    }
+
+    #[test]
+    fn the_mean_is_frozen_with_the_window() {
+        let mut h = Harness::with_defaults::<FrequencyExtractorBlock>(0.001);
+        let p = |t: f64| Vector3::new(0.1 * (2.0 * t).cos(), 0.1 * (2.0 * t).sin(), 0.0);
+        run(&mut h, [2.0, 2.0, 0.5], p, 3000);
+        h.output();
+        assert!((h.f64("Omega") - 2.0).abs() < 1e-12, "{}", h.f64("Omega"));
+        // Learned (kappa = 1) or paused: a new omega does not enter the mean.
+        h.set_f64("kappa", 1.0);
+        run(&mut h, [3.0, 3.0, 0.5], p, 500);
+        h.set_f64("kappa", 0.0).set_bool("hold", true);
+        run(&mut h, [3.0, 3.0, 0.5], p, 500);
+        h.output();
+        assert!((h.f64("Omega") - 2.0).abs() < 1e-12, "{}", h.f64("Omega"));
+        // Learning again: it moves towards the new frequency.
+        h.set_bool("hold", false);
+        run(&mut h, [3.0, 3.0, 0.5], p, 500);
+        h.output();
+        // 0.5 s of 3 rad/s in a window of one period at 2 rad/s (3.14 s): 2.16.
+        assert!(h.f64("Omega") > 2.1, "{}", h.f64("Omega"));
+    }
+
     #[test]
     fn rejects_bad_parameters() {
         let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let e =
+            FrequencyExtractorBlock::build(FrequencyExtractorParams { max_period: 0.0, ..Default::default() }, &ctx);
+        assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("max_period"));
         let e = FrequencyExtractorBlock::build(FrequencyExtractorParams { n_v: 1, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("n_v"));
         let e = FrequencyExtractorBlock::build(FrequencyExtractorParams { a_s: f64::NAN, ..Default::default() }, &ctx);

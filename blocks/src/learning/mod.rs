@@ -6,6 +6,7 @@ pub mod afo_bank;
 pub mod basis;
 pub mod force_rbf;
 pub mod frequency_extractor;
+pub mod period_mean;
 pub mod periodic_dmp;
 pub mod savgol;
 pub mod sliding_variance;
