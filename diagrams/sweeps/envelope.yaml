@@ -96,11 +96,36 @@ groups:
       - {where: door_y, P: circle, S: "0.08", T: 4.0, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]"}
       - {where: door_y, P: ellipse, S: "[0.10, 0.06]", T: 3.0, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]"}
       - {where: table_low, P: circle, S: "0.08", T: 3.0, n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]"}
-      - {where: table_high, P: circle, S: "0.08", T: 3.0, n: "[0, 0, -1]", pt: "[0.45, -0.15, 0.50]"}
-      - {where: table_far, P: ellipse, S: "[0.10, 0.05]", T: 3.0, n: "[0, 0, -1]", pt: "[0.68, 0.10, 0.25]"}
+      # The far, low table first shipped at p_t = (0.68, 0.10, 0.25) is out of reach: with the tool
+      # normal to the table (down) the ellipse's far end (x = 0.78) puts the wrist 0.80 m from the
+      # shoulder, beyond the LWR's 0.79 m (upper arm 0.40 + forearm 0.39), so no posture exists
+      # (tests/reach.rs searches them with the joint limits; main: joint 6 at -120 deg, 79 limit
+      # hits, Omega 75 %). 0.67 m is the farthest centre (1 cm steps) where every point of the
+      # ellipse has a posture within the limits; there the elbow is 0.12 rad from straight and the
+      # arm heavy along x (the person pushes 8.6 N RMS to guide it, 4.2 N at x = 0.55), and the
+      # demonstration is learned slowly: still failing (README: what still fails).
+      - {where: table_far, P: ellipse, S: "[0.10, 0.05]", T: 3.0, n: "[0, 0, -1]", pt: "[0.67, 0.10, 0.25]"}
     set:
       - "surface.normal={n}"
       - "surface.point={pt}"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, {until}}, {alone}]"
+
+  # A high table: the top at 0.50 m is above the robot's default start (tip at 0.35 m), so the arm
+  # starts with the tip 5 cm above the table at (0.55, 0, 0.55), tool down (robot.q0 from the IK,
+  # checked by tests/reach.rs). Started under it, the approach pulled the tool up through the 5 cm
+  # plate from below: 917 N at t = 5.01 s, 4 limit hits, the observer read a 633 N F_h (fh_err
+  # 12.8 N RMS).
+  - class: placement
+    name: "{where}_{P}"
+    period: "{T}"
+    duration: 65.0
+    criteria: [first_demo, posture]
+    cases:
+      - {where: table_high, P: circle, S: "0.08", T: 3.0, n: "[0, 0, -1]", pt: "[0.45, -0.15, 0.50]"}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "robot.q0=[0.0, -0.430965667933, 0.0, 0.948734082958, 0.0, -1.761892902695, 0.0]"
       - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, {until}}, {alone}]"
 
   # --- patterns and sizes 3-12 cm ---

@@ -5,6 +5,7 @@ pub mod dynamics;
 pub mod ft_sensor;
 pub mod operator;
 pub mod point_mass;
+pub mod reach;
 pub mod robot;
 pub mod surface;
 pub mod urdf_source;

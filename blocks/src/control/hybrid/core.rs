@@ -367,7 +367,7 @@ impl HybridCore {
         let f_c_lp = self.filtered_force(u, dt);
         let in_contact = f_c_lp.norm() >= g.contact_force;
         self.tau_lim.fill(0.0);
-        self.joint_limits.add_torque(&u.q[..self.n], &u.qdot[..self.n], &mut self.tau_lim);
+        self.joint_limits.add_torque(&u.q[..self.n], &u.qdot[..self.n], u.m, &mut self.tau_lim);
         let p_task = plane_projector(&u.r);
         let p = if in_contact { p_task } else { Matrix3::identity() };
         let p_n = Matrix3::identity() - p_task;

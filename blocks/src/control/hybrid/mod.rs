@@ -72,6 +72,10 @@
 //! | `force_tau` | 0.02 | s | time constant of `F̄_c`, the low-passed `F_c` of the contact test and the decoupling |
 //! | `integral_leak` | 1.0 | s | `τ_I`: the integral forgets at the rate `(1 - κ) / τ_I` while the person guides |
 //! | `joint_friction` | 0 | N m s/rad | viscous joint friction of the model, decoupled from the normal force |
+//! | `q_min`, `q_max` | `[]` | rad | joint limits of the barrier ([`joint_limits`]; empty: off) |
+//! | `limit_margin` | 0.02 | rad | spring zone before a limit |
+//! | `limit_stiffness`, `limit_damping` | 2000, 5 | N m/rad, N m s/rad | spring and damping in that zone |
+//! | `limit_braking`, `limit_brake_rate` | 5, 50 | rad/s², 1/s | a joint approaches the zone no faster than it stops at `limit_braking` |
 
 pub mod core;
 pub mod gains;
@@ -129,12 +133,16 @@ params! {
         q_min: Vec<f64> = Vec::new(), "rad";
         /// Upper joint limits of the barrier (empty: no barrier).
         q_max: Vec<f64> = Vec::new(), "rad";
-        /// Zone before a joint limit where the barrier pushes back.
-        limit_margin: f64 = 0.2, "rad";
-        /// Barrier stiffness.
-        limit_stiffness: f64 = 200.0, "N m/rad";
-        /// Barrier damping (toward the limit only).
+        /// Zone before a joint limit where the barrier's spring pushes back.
+        limit_margin: f64 = 0.02, "rad";
+        /// Barrier spring stiffness.
+        limit_stiffness: f64 = 2000.0, "N m/rad";
+        /// Barrier damping in the spring zone (toward the limit only).
         limit_damping: f64 = 5.0, "N m s/rad";
+        /// Braking deceleration: a joint approaches the spring zone no faster than it can stop at this rate (0: off).
+        limit_braking: f64 = 5.0, "rad/s^2";
+        /// Braking rate of the excess velocity toward a limit (scaled by the joint's inertia).
+        limit_brake_rate: f64 = 50.0, "1/s";
     }
 }
 
@@ -245,6 +253,8 @@ impl BlockKind for HybridController {
             margin: if limits_given { check::non_negative("limit_margin", p.limit_margin)? } else { 0.0 },
             stiffness: check::non_negative("limit_stiffness", p.limit_stiffness)?,
             damping: check::non_negative("limit_damping", p.limit_damping)?,
+            braking: if limits_given { check::non_negative("limit_braking", p.limit_braking)? } else { 0.0 },
+            brake_rate: check::non_negative("limit_brake_rate", p.limit_brake_rate)?,
         });
         Ok(Self { n: p.joints, core })
     }
