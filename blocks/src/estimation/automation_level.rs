@@ -34,6 +34,31 @@
 //! `force_in_plane` (off by default) lets eq. (4) see only the operator force's in-plane
 //! part, as the error (README: deviations, the 20 N demonstration).
 //!
+//! # A term on the learned frequency's change (a deviation: not in the printed eq. (4))
+//! ```text
+//! b       = 1 - |R^T S R p~| / lambda_1 - |F_h'|^3 / lambda_2                      (eq. (4)'s bracket)
+//! kappa_r = (kappa / f_r + f_min) max(b - (rho / lambda_3)^3, 0)   if b > 0, else as printed
+//! rho     = |mean_[t-T, t] Omega - mean_[t-2T, t-T] Omega| / mean_[t-T, t] Omega,   T = 2 pi / Omega(t)
+//! ```
+//! `rho` is the relative change of the fundamental frequency `Omega` (eq. (9)) from one of its
+//! periods to the next: dimensionless, the same for a 2 s and a 6 s pattern, and blind to a
+//! ripple of `Omega` within a period (its means over whole periods). The paper's kappa rises once the
+//! tracking error is small; the DMP tracks the person within a period at any `Omega`, so on slow
+//! patterns kappa rose (and froze eqs. (5)-(8)) while `Omega` still moved. The term only stops
+//! the rise: `Omega` frozen at kappa = 1 still shows its last change for up to two periods, and
+//! lowering kappa then (the person gone) let the robot learn its own motion (measured: a 6 s
+//! circle's Omega collapsed to the oscillators' floor). `Omega` is sampled
+//! every `omega_sample` into a ring of `period_max` (allocated at build); `lambda_3 = 0` is the
+//! printed form.
+//!
+//! # The pressing force is the task (a deviation: `force_excess`)
+//! `|F_h'|` is the operator force with its normal part counted only outside `[0, F_d . n]`, the
+//! learned force `F_d` (eq. (13)) along the normal `n` (third row of `R`): a person pressing the
+//! learned force, or any share of it, demonstrates; pressing harder than learned, pulling the tool
+//! off, or pushing it along the plane corrects. Before `F_d` is learned (`F_d = 0`) it is the
+//! printed `|F_h|`. Printed, a 20 N demonstration makes the bracket `1 - 20^3 / lambda_2 <= 0`
+//! for ever.
+//!
 //! # Integration
 //! Over a tick the inputs are held, so eq. (4) is linear in `kappa`:
 //! with `a` the bracket, `kappa + f_r f_min` grows exactly like
@@ -49,12 +74,15 @@
 //! | `F_h` | in | `vec3` | N | no (operator's force) |
 //! | `R` | in | `mat3` | 1 | no (base to task rotation, third row `n_c^T`) |
 //! | `pause` | in | `bool` | | no (hold `kappa`) |
+//! | `Omega` | in | `f64` | rad/s | no (fundamental frequency, eq. (9); its change per period) |
+//! | `F_d` | in | `vec3` | N | no (learned force on the environment, eq. (13)) |
 //! | `kappa` | out | `f64` | 1 | automation level |
 //! | `kappa_r` | out | `f64` | 1/s | eq. (4) at the output's `kappa` and the previous tick's inputs (zero inputs before the first update) |
 //!
 //! # Parameters
 //! See [`AutomationLevelParams`]: `f_r = 1 s`, `f_min = 0.01 /s`,
-//! `lambda_1 = 0.02 m`, `lambda_2 = 8000 N^3` (Sec. III), `kappa0 = 0`.
+//! `lambda_1 = 0.02 m`, `lambda_2 = 8000 N^3` (Sec. III), `kappa0 = 0`; the deviations'
+//! `lambda_1_rel`, `lambda_3`, `force_excess`.
 
 use nalgebra::{Matrix3, Vector3};
 use pa_graph_engine::{
@@ -78,6 +106,86 @@ pub struct AutomationLevelConfig {
     pub size_tau: f64,
     /// Eq. (4) sees the operator force projected on the plane (`R^T S R F_h`), as the error.
     pub force_in_plane: bool,
+    /// Threshold of `Omega`'s relative change over its last period (1; 0: no such term).
+    pub lambda_3: f64,
+    /// The normal part of `F_h` counts only outside `[0, F_d . n]`.
+    pub force_excess: bool,
+    /// Power of the frequency term, `(rho / lambda_3)^omega_power` (as eq. (4)'s 3 on the force).
+    pub omega_power: f64,
+}
+
+/// The relative change of `Omega` from one of its periods to the next: the means of `Omega` over
+/// `[t - T, t]` and `[t - 2T, t - T]`, `T = 2 pi / Omega(t)`, from samples every `every` ticks kept
+/// in a ring allocated once.
+#[derive(Clone, Debug)]
+pub struct OmegaChange {
+    ring: Vec<f64>,
+    /// Index of the newest sample.
+    head: usize,
+    /// Samples pushed (saturates at the ring's length).
+    len: usize,
+    /// Ticks per sample and ticks since the last one.
+    every: u64,
+    count: u64,
+    /// Sample interval (s).
+    sample: f64,
+    rho: f64,
+}
+
+impl OmegaChange {
+    /// A ring covering `period_max` (s) at one sample per `sample` (s), ticks of `dt` (s).
+    pub fn new(period_max: f64, sample: f64, dt: f64) -> Self {
+        let every = ((sample / dt).round() as u64).max(1);
+        let sample = every as f64 * dt;
+        let n = (2.0 * period_max / sample).ceil() as usize + 2;
+        Self { ring: vec![0.0; n], head: 0, len: 0, every, count: 0, sample, rho: 0.0 }
+    }
+
+    /// Takes this tick's `Omega` (rad/s); returns `rho` (kept between samples).
+    pub fn push(&mut self, omega: f64) -> f64 {
+        if self.count % self.every == 0 && omega.is_finite() {
+            self.head = (self.head + 1) % self.ring.len();
+            self.ring[self.head] = omega;
+            self.len = (self.len + 1).min(self.ring.len());
+            self.rho = self.change();
+        }
+        self.count += 1;
+        self.rho
+    }
+
+    /// `rho` of the newest sample: the relative difference between the mean of `Omega` over
+    /// the last period `T = 2 pi / Omega` and its mean over the period before (both means over
+    /// the samples there are, at least one each; a period longer than half the ring is cut to
+    /// half the ring); 0 until there are two samples or if `Omega <= 0`.
+    fn change(&self) -> f64 {
+        let now = self.ring[self.head];
+        if self.len < 2 || now <= 0.0 {
+            return 0.0;
+        }
+        let n = self.ring.len();
+        let back = ((std::f64::consts::TAU / now / self.sample).round() as usize).clamp(1, self.len / 2);
+        let at = |k: usize| self.ring[(self.head + n - k) % n];
+        let recent: f64 = (0..back).map(at).sum::<f64>() / back as f64;
+        let before: f64 = (back..2 * back).map(at).sum::<f64>() / back as f64;
+        if recent <= 0.0 {
+            return 0.0;
+        }
+        (recent - before).abs() / recent
+    }
+
+    /// `rho` of the last sample.
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+}
+
+/// The operator force eq. (4) sees with `force_excess`: the in-plane part of `f_h` and its normal
+/// part's distance from `[0, f_d . n]` (`n` the third row of `r`), combined as a norm.
+pub fn force_excess(r: &Matrix3<f64>, f_h: &Vector3<f64>, f_d: &Vector3<f64>) -> f64 {
+    let n: Vector3<f64> = r.row(2).transpose();
+    let (h, d) = (n.dot(f_h), n.dot(f_d));
+    let excess = h - h.clamp(d.min(0.0), d.max(0.0));
+    (plane_error(r, f_h).norm_squared() + excess * excess).sqrt()
 }
 
 /// The in-plane tracking error `R^T S R p~`, `S = diag(1, 1, 0)` (eq. (4)).
@@ -97,19 +205,43 @@ pub struct AutomationLevel {
     mean: Vector3<f64>,
     msq: f64,
     started: bool,
+    omega: OmegaChange,
 }
 
 impl AutomationLevel {
-    /// Starts at `kappa0` (clamped to [0, 1]); `kappa_r` is eq. (4) with zero error and force.
-    pub fn new(cfg: AutomationLevelConfig, kappa0: f64) -> Self {
+    /// Starts at `kappa0` (clamped to [0, 1]); `kappa_r` is eq. (4) with zero error and force;
+    /// `omega` tracks the frequency's change (see [`OmegaChange`]).
+    pub fn new(cfg: AutomationLevelConfig, kappa0: f64, omega: OmegaChange) -> Self {
         let kappa = kappa0.clamp(0.0, 1.0);
-        Self { cfg, kappa, kappa_r: Self::rate(&cfg, kappa, 1.0), mean: Vector3::zeros(), msq: 0.0, started: false }
+        let kappa_r = Self::rate(&cfg, kappa, 1.0);
+        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega }
+    }
+
+    /// Takes this tick's fundamental frequency `Omega` (rad/s) for the `lambda_3` term.
+    pub fn observe_omega(&mut self, omega: f64) {
+        self.omega.push(omega);
+    }
+
+    /// `Omega`'s relative change over its last period (1).
+    pub fn omega_change(&self) -> f64 {
+        self.omega.rho()
     }
 
     /// The bracket of eq. (4): `1 - |e| / lambda_1 - |F_h|^3 / lambda_2`, from the
     /// in-plane error norm `e` (m), the force norm `f_h` (N) and the threshold `lambda_1` (m).
     pub fn bracket(cfg: &AutomationLevelConfig, e: f64, f_h: f64, lambda_1: f64) -> f64 {
         1.0 - e / lambda_1 - f_h * f_h * f_h / cfg.lambda_2
+    }
+
+    /// The bracket `b` of eq. (4) less the frequency term `(rho / lambda_3)^omega_power`, but
+    /// never below 0 on its account: a moving `Omega` stops kappa's rise, it does not undo it
+    /// (a negative `b`, an error or a force, lowers kappa as printed). `lambda_3 = 0`: `b`.
+    pub fn gated(cfg: &AutomationLevelConfig, b: f64, rho: f64) -> f64 {
+        if cfg.lambda_3 > 0.0 && b > 0.0 {
+            (b - (rho / cfg.lambda_3).powf(cfg.omega_power)).max(0.0)
+        } else {
+            b
+        }
     }
 
     /// The RMS distance of the desired path `p_d` from its running mean (m): the pattern's
@@ -143,11 +275,26 @@ impl AutomationLevel {
     }
 
     /// Advances by `dt` (s) with the tracking error `p_tilde = p_d - p` (m), the
-    /// operator force `f_h` (N) and the task frame `r`, held over the step;
-    /// `kappa` is held while `pause`.
-    pub fn step(&mut self, p_tilde: &Vector3<f64>, f_h: &Vector3<f64>, r: &Matrix3<f64>, pause: bool, dt: f64) {
-        let f_h = if self.cfg.force_in_plane { plane_error(r, f_h).norm() } else { f_h.norm() };
-        let a = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h, self.lambda_1()); // eq. (4)
+    /// operator force `f_h` (N), the learned force `f_d` (N) and the task frame `r`, held over
+    /// the step; `kappa` is held while `pause`.
+    pub fn step(
+        &mut self,
+        p_tilde: &Vector3<f64>,
+        f_h: &Vector3<f64>,
+        f_d: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        pause: bool,
+        dt: f64,
+    ) {
+        let f_h = if self.cfg.force_in_plane {
+            plane_error(r, f_h).norm()
+        } else if self.cfg.force_excess {
+            force_excess(r, f_h, f_d)
+        } else {
+            f_h.norm()
+        };
+        let b = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h, self.lambda_1()); // eq. (4)
+        let a = Self::gated(&self.cfg, b, self.omega.rho());
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
             let offset = self.cfg.f_r * self.cfg.f_min;
@@ -192,6 +339,23 @@ params! {
         /// printed bracket <= 0 for ever). Off by default: measured on the envelope it lets
         /// kappa rise before Omega has settled (README: deviations). false: the printed |F_h|.
         force_in_plane: bool = false, "";
+        /// Threshold of the learned frequency's relative change over its own last period,
+        /// |Omega(t) - Omega(t - 2 pi / Omega)| / Omega: the term rho / lambda_3 in eq. (4)'s
+        /// bracket keeps kappa from rising while eq. (9) still moves (README: deviations).
+        /// 0.03: Omega moving by the paper's own 3 % tolerance from one period to the next stops
+        /// kappa's rise. 0: no such term (printed form).
+        lambda_3: f64 = 0.03, "1";
+        /// Eq. (4)'s |F_h| counts the operator force's normal part only outside [0, F_d . n]:
+        /// pressing (up to) the learned force is the demonstration, not a correction (README:
+        /// deviations, the 20 N demonstration). false: the printed |F_h|.
+        force_excess: bool = true, "";
+        /// Power of the frequency term, (rho / lambda_3)^omega_power: as eq. (4)'s 3 on the
+        /// force, a change well under lambda_3 barely slows kappa, one of lambda_3 stops it.
+        omega_power: f64 = 3.0, "1";
+        /// Interval at which Omega is sampled for its change per period.
+        omega_sample: f64 = 0.01, "s";
+        /// Longest period the change of Omega is measured over (the ring's length).
+        period_max: f64 = 12.0, "s";
     }
 }
 
@@ -205,6 +369,8 @@ const P: usize = 1;
 const F_H: usize = 2;
 const R: usize = 3;
 const PAUSE: usize = 4;
+const OMEGA: usize = 5;
+const F_D: usize = 6;
 
 const KAPPA: usize = 0;
 const KAPPA_R: usize = 1;
@@ -214,7 +380,7 @@ impl BlockKind for AutomationLevelBlock {
     const SUMMARY: &'static str = "automation level kappa from tracking error and operator force, eqs. (3)-(4)";
     type Params = AutomationLevelParams;
 
-    fn build(p: AutomationLevelParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
+    fn build(p: AutomationLevelParams, ctx: &BuildCtx) -> Result<Self, ParamError> {
         let cfg = AutomationLevelConfig {
             f_r: check::positive("f_r", p.f_r)?,
             f_min: check::positive("f_min", p.f_min)?,
@@ -223,9 +389,15 @@ impl BlockKind for AutomationLevelBlock {
             lambda_1_rel: check::non_negative("lambda_1_rel", p.lambda_1_rel)?,
             size_tau: check::positive("size_tau", p.size_tau)?,
             force_in_plane: p.force_in_plane,
+            lambda_3: check::non_negative("lambda_3", p.lambda_3)?,
+            force_excess: p.force_excess,
+            omega_power: check::positive("omega_power", p.omega_power)?,
         };
         let kappa0 = check::in_range("kappa0", p.kappa0, 0.0, 1.0)?;
-        Ok(Self { core: AutomationLevel::new(cfg, kappa0) })
+        let sample = check::positive("omega_sample", p.omega_sample)?;
+        let period_max = check::positive("period_max", p.period_max)?;
+        let omega = OmegaChange::new(period_max, sample, ctx.dt);
+        Ok(Self { core: AutomationLevel::new(cfg, kappa0, omega) })
     }
 }
 
@@ -237,6 +409,8 @@ impl Block for AutomationLevelBlock {
             InputPort::state("F_h", PortType::Vec3, "N", "operator's force"),
             InputPort::state("R", PortType::Mat3, "1", "base to task rotation, third row n_c^T"),
             InputPort::state("pause", PortType::Bool, "", "hold kappa"),
+            InputPort::state("Omega", PortType::F64, "rad/s", "fundamental frequency (its change per period)"),
+            InputPort::state("F_d", PortType::Vec3, "N", "learned force on the environment"),
         ]
     }
 
@@ -257,7 +431,8 @@ impl Block for AutomationLevelBlock {
         if !u.bool(PAUSE) {
             self.core.track_size(&u.vec3(P_D), tick.dt);
         }
-        self.core.step(&p_tilde, &u.vec3(F_H), &u.mat3(R), u.bool(PAUSE), tick.dt);
+        self.core.observe_omega(u.f64(OMEGA));
+        self.core.step(&p_tilde, &u.vec3(F_H), &u.vec3(F_D), &u.mat3(R), u.bool(PAUSE), tick.dt);
     }
 }
 
@@ -270,9 +445,15 @@ mod tests {
 
     const DT: f64 = 0.001;
 
-    /// The printed eq. (4): absolute lambda_1, the whole |F_h|.
+    /// The printed eq. (4): absolute lambda_1, the whole |F_h|, no frequency term.
     fn printed() -> AutomationLevelParams {
-        AutomationLevelParams { lambda_1_rel: 0.0, force_in_plane: false, ..Default::default() }
+        AutomationLevelParams {
+            lambda_1_rel: 0.0,
+            force_in_plane: false,
+            lambda_3: 0.0,
+            force_excess: false,
+            ..Default::default()
+        }
     }
 
     fn harness(kappa0: f64) -> Harness {
@@ -302,8 +483,8 @@ mod tests {
         // 30 N in the plane makes it negative.
         h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0)).tick();
         assert!(h.output().f64("kappa_r") < 0.0);
-        // The default (printed |F_h|): 30 N of pressing makes it negative too.
-        let p = AutomationLevelParams { kappa0: 0.5, ..Default::default() };
+        // The printed |F_h|: 30 N of pressing makes it negative too.
+        let p = AutomationLevelParams { kappa0: 0.5, force_excess: false, ..Default::default() };
         let mut d = Harness::with_params::<AutomationLevelBlock>(p, DT);
         d.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0)).tick();
         assert!(d.output().f64("kappa_r") < 0.0);
@@ -455,6 +636,113 @@ mod tests {
         assert!((h.f64("kappa") - analytic(0.0, 1.0, 1.0, 0.01, 4.0)).abs() < 1e-12);
     }
 
+    /// `force_excess`: pressing up to the learned force along n does not count; pressing 10 N
+    /// beyond it, pulling off, or pushing along the plane does; with nothing learned it is |F_h|.
+    #[test]
+    fn pressing_the_learned_force_is_not_a_correction() {
+        let n = Vector3::new(0.3, -0.5, -0.8).normalize();
+        let r = task_frame(&n);
+        let t: Vector3<f64> = r.row(0).transpose();
+        let f_d = 20.0 * n + 4.0 * t; // 20 N into the surface, 4 N of friction
+        assert!(force_excess(&r, &(20.0 * n), &f_d) < 1e-12);
+        assert!(force_excess(&r, &(7.0 * n), &f_d) < 1e-12, "a share of the learned force");
+        assert!((force_excess(&r, &(30.0 * n), &f_d) - 10.0).abs() < 1e-12);
+        assert!((force_excess(&r, &(-5.0 * n), &f_d) - 5.0).abs() < 1e-12, "pulling the tool off");
+        let grab = 20.0 * n + 30.0 * t;
+        assert!((force_excess(&r, &grab, &f_d) - 30.0).abs() < 1e-12, "the in-plane part counts whole");
+        let f_h = Vector3::new(3.0, -7.0, 12.0);
+        assert!((force_excess(&r, &f_h, &Vector3::zeros()) - f_h.norm()).abs() < 1e-12, "nothing learned: |F_h|");
+        // In the block: kappa rises while a person presses the learned 21 N (printed: it falls).
+        for (excess, rises) in [(true, true), (false, false)] {
+            let p = AutomationLevelParams { kappa0: 0.5, force_excess: excess, ..printed() };
+            let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+            h.set_mat3("R", &r).set_vec3("F_h", 21.0 * n).set_vec3("F_d", 21.0 * n + 4.0 * t).run(1000);
+            h.output();
+            assert_eq!(h.f64("kappa") > 0.5, rises, "force_excess {excess}: kappa {}", h.f64("kappa"));
+        }
+    }
+
+    /// `rho`: the change of Omega's mean from one of its periods to the next. A constant Omega
+    /// (any ripple within a period) gives 0; a ramp of 1 % per period gives 0.01; a step of 10 %
+    /// shows as 0.1 one period later and is gone after two.
+    #[test]
+    fn omega_change_is_per_period_and_relative() {
+        let (omega, period) = (TAU / 4.0, 4.0);
+        let run = |f: &dyn Fn(f64) -> f64, until: f64| {
+            let mut c = OmegaChange::new(12.0, 0.01, DT);
+            let mut t = 0.0;
+            while t < until {
+                c.push(f(t));
+                t += DT;
+            }
+            c.rho()
+        };
+        let ripple = run(&|t| omega * (1.0 + 0.05 * (TAU * t / period).sin()), 30.0);
+        assert!(ripple < 2e-3, "ripple at the period: rho {ripple}");
+        // A ramp: Omega(t) = omega (1 + 0.01 t / period); at t = 30 s its period is T = 2 pi /
+        // Omega(30) and the two means differ by omega 0.01 T / period.
+        let ramp = run(&|t| omega * (1.0 + 0.01 * t / period), 30.0);
+        let big_t = TAU / (omega * (1.0 + 0.01 * 30.0 / period));
+        let expected = 0.01 * big_t / period / (1.0 + 0.01 * (30.0 - big_t / 2.0) / period);
+        assert!((ramp - expected).abs() < 0.05 * expected, "ramp: rho {ramp}, expected {expected}");
+        let step = |t: f64| if t < 10.0 { omega } else { 1.1 * omega };
+        let one = run(&step, 10.0 + 0.95 * period / 1.1);
+        assert!(one > 0.08, "a 10 % step one period on: rho {one}");
+        let two = run(&step, 10.0 + 2.1 * period / 1.1);
+        assert!(two < 1e-3, "two periods after the step: rho {two}");
+    }
+
+    /// The frequency term stops kappa's rise while Omega moves, never lowers it (kappa held at 1
+    /// with Omega frozen after a change); with Omega steady kappa rises as printed; the printed
+    /// form (lambda_3 = 0) ignores Omega.
+    #[test]
+    fn a_moving_omega_holds_kappa() {
+        let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
+        let ramp = |t: f64| (TAU / 3.0) * (1.0 + 0.05 * t / 3.0); // 5 % per period
+                                                                  // From 0, kappa rises until Omega's change shows (1 %/period of ramp takes a while to
+                                                                  // show in the means), then is held: not a tick of rise from 6 s to 10 s.
+        let p = AutomationLevelParams { lambda_3: 0.03, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        h.set_mat3("R", &table);
+        let mut at_6 = f64::NAN;
+        for k in 0..10_000 {
+            h.set_f64("Omega", ramp(k as f64 * DT)).tick();
+            if k == 6000 {
+                at_6 = h.f64("kappa");
+            }
+        }
+        h.output();
+        let kappa = h.f64("kappa");
+        eprintln!("Omega moving 5 %/period: kappa {at_6:.4} at 6 s, {kappa:.4} at 10 s");
+        assert!(kappa > 0.0 && kappa < 0.5 && (kappa - at_6).abs() < 1e-12, "{at_6} -> {kappa}");
+        assert_eq!(h.f64("kappa_r"), 0.0);
+        // At kappa = 1 the moving Omega does not lower it; printed, kappa rises whatever Omega does.
+        for (lambda_3, kappa0) in [(0.03, 1.0), (0.0, 0.0)] {
+            let p = AutomationLevelParams { kappa0, lambda_3, ..printed() };
+            let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+            h.set_mat3("R", &table);
+            for k in 0..10_000 {
+                h.set_f64("Omega", ramp(k as f64 * DT)).tick();
+            }
+            assert_eq!(h.f64("kappa"), 1.0, "lambda_3 {lambda_3}");
+        }
+        // Omega steady: rises as printed after two periods of Omega samples.
+        let p = AutomationLevelParams { kappa0: 0.3, lambda_3: 0.03, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        h.set_mat3("R", &table).set_f64("Omega", TAU / 3.0).run(1000);
+        h.output();
+        assert!((h.f64("kappa") - analytic(0.3, 1.0, 1.0, 0.01, 1.0)).abs() < 1e-12);
+        // An error lowers kappa as printed whatever Omega does.
+        let p = AutomationLevelParams { kappa0: 1.0, lambda_3: 0.03, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        h.set_mat3("R", &table).set_vec3("p_d", Vector3::new(0.04, 0.0, 0.0)); // bracket 1 - 2 = -1
+        for k in 0..500 {
+            h.set_f64("Omega", ramp(k as f64 * DT)).tick();
+        }
+        h.output();
+        assert!((h.f64("kappa") - analytic(1.0, -1.0, 1.0, 0.01, 0.5)).abs() < 1e-12);
+    }
+
     #[test]
     fn plane_error_drops_the_normal_component() {
         let n = Vector3::new(0.3, -0.5, -0.8).normalize();
@@ -472,6 +760,10 @@ mod tests {
             ("lambda_1", AutomationLevelParams { lambda_1: f64::NAN, ..Default::default() }),
             ("lambda_2", AutomationLevelParams { lambda_2: f64::INFINITY, ..Default::default() }),
             ("kappa0", AutomationLevelParams { kappa0: 1.5, ..Default::default() }),
+            ("lambda_3", AutomationLevelParams { lambda_3: -0.1, ..Default::default() }),
+            ("omega_power", AutomationLevelParams { omega_power: 0.0, ..Default::default() }),
+            ("omega_sample", AutomationLevelParams { omega_sample: 0.0, ..Default::default() }),
+            ("period_max", AutomationLevelParams { period_max: f64::NAN, ..Default::default() }),
         ];
         for (name, p) in bad {
             let e = AutomationLevelBlock::build(p, &ctx).err().expect(name);
