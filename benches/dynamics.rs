@@ -1,7 +1,7 @@
 //! `dynamics`: the robot plant's kernels on the KUKA LWR 4+ (7 joints), side by side.
 //! - `evaluation`: one evaluation of the equations of motion as an RK4 stage does it:
-//!   forward kinematics, RNEA bias `C q̇ + g`, gravity `g`, CRBA `M`, and the
-//!   Cholesky factor and solve for `q̈`;
+//!   forward kinematics, RNEA bias `C q̇ + g`, CRBA `M`, gravity `g` from CRBA's
+//!   composite inertias, and the Cholesky factor and solve for `q̈`;
 //! - `cholesky_unrolled` / `cholesky_nalgebra_dynamic`: that factor and solve alone,
 //!   the project's in-place version (unrolled for 7 joints) against nalgebra's
 //!   dynamic `Cholesky`;
@@ -17,7 +17,7 @@ use cpu_time::ThreadCpu;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::{DMatrix, DVector, Vector3};
 use pa_graph_blocks::plant::dynamics::crba::crba;
-use pa_graph_blocks::plant::dynamics::rnea::{gravity, rnea, RneaWork, GRAVITY};
+use pa_graph_blocks::plant::dynamics::rnea::{gravity_from_composite, rnea, RneaWork, GRAVITY};
 use pa_graph_blocks::plant::dynamics::spatial::SpatialInertia;
 use pa_graph_blocks::plant::dynamics::{cholesky, ArmSim, Chain, Kinematics, Observation, Surface};
 use pa_graph_blocks::plant::robot::DEFAULT_Q0;
@@ -46,8 +46,8 @@ fn bench(c: &mut Criterion<ThreadCpu>) {
         b.iter(|| {
             kin.update(&chain, black_box(&q));
             rnea(&kin, &qd, None, &GRAVITY, &mut work, &mut bias);
-            gravity(&kin, &GRAVITY, &mut grav);
             crba(&kin, &mut composite, &mut m);
+            gravity_from_composite(&kin, &composite, &GRAVITY, &mut grav);
             acc.copy_from(&tau);
             acc -= &bias;
             assert!(cholesky::factor_solve(m.as_mut_slice(), n, acc.as_mut_slice()));

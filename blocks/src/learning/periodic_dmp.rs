@@ -134,7 +134,12 @@ type State = [f64; 7];
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicDmp {
     cfg: DmpConfig,
+    /// The basis at the integration's stages (the next tick's first stage is this
+    /// tick's last phase: see [`Self::integrate`]).
     basis: CachedBasis,
+    /// The same basis at the learning step's phase (its own cache, so the learning
+    /// step does not evict the stages').
+    learn_basis: CachedBasis,
     rls: KernelRls,
     sg: SavitzkyGolay,
     x: State,
@@ -172,6 +177,7 @@ impl PeriodicDmp {
         let len = sg.len();
         Some(Self {
             basis: CachedBasis::new(PeriodicBasis::new(cfg.n, cfg.h)),
+            learn_basis: CachedBasis::new(PeriodicBasis::new(cfg.n, cfg.h)),
             rls: KernelRls::new(3, cfg.n, cfg.lambda, cfg.rls_p0),
             sg,
             x: [0.0; 7],
@@ -226,22 +232,31 @@ impl PeriodicDmp {
         if omega_c < self.cfg.omega_min {
             return;
         }
+        let gate = 1.0 - kappa.clamp(0.0, 1.0);
         let (a_y, beta_y) = (self.cfg.a_y, self.cfg.beta_y);
         let mut f_s = [0.0; 3];
-        for (i, f) in f_s.iter_mut().enumerate() {
-            let [ps, vs, acc] = self.sg.apply(&self.ring_p[i], self.head);
-            *f = acc / (omega_c * omega_c) - a_y * (beta_y * (g[i] - ps) - vs / omega_c);
-            // eq. (15)
+        if gate > 0.0 {
+            // With gate 0 (kappa = 1) the update leaves the weights alone, so the
+            // target (and its filter, 201 x 9 products) is not needed.
+            let [rx, ry, rz] = &self.ring_p;
+            let filtered = self.sg.apply3([rx, ry, rz], self.head);
+            for (i, (f, [ps, vs, acc])) in f_s.iter_mut().zip(filtered).enumerate() {
+                *f = acc / (omega_c * omega_c) - a_y * (beta_y * (g[i] - ps) - vs / omega_c);
+                // eq. (15)
+            }
         }
         if self.cfg.omega_ref > 0.0 {
             // The memory in periods, not in ticks: lambda^(Omega / omega_ref) per tick.
             self.rls.set_lambda(self.cfg.lambda.powf(omega_c / self.cfg.omega_ref));
         }
-        let psi = self.basis.eval(phi_c);
-        self.rls.update(psi, &f_s, 1.0 - kappa.clamp(0.0, 1.0)); // eqs. (12)-(14)
+        let psi = self.learn_basis.eval(phi_c);
+        self.rls.update(psi, &f_s, gate); // eqs. (12)-(14)
     }
 
-    /// RK4 of the phase and eqs. (10)-(11) over `dt`.
+    /// RK4 of the phase and eqs. (10)-(11) over `dt`. The phase, whose derivative
+    /// `Omega` is constant over the tick, is advanced to exactly the last stage's
+    /// phase `Phi + h Omega` (RK4's weighted sum is the same number up to rounding):
+    /// the next sub-step's or tick's first stage then finds its basis in the cache.
     fn integrate(&mut self, dt: f64, omega: f64, g: &[f64]) {
         if omega == 0.0 {
             return; // every derivative is zero
@@ -255,10 +270,11 @@ impl PeriodicDmp {
             let k2 = deriv(cfg, basis, rls, omega, g, &add(&x, &k1, 0.5 * h));
             let k3 = deriv(cfg, basis, rls, omega, g, &add(&x, &k2, 0.5 * h));
             let k4 = deriv(cfg, basis, rls, omega, g, &add(&x, &k3, h));
-            for j in 0..7 {
+            let phi_end = x[0] + h * k3[0]; // the last stage's phase
+            for j in 1..7 {
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
-            x[0] = x[0].rem_euclid(TAU);
+            x[0] = phi_end.rem_euclid(TAU); // exact for a phase already in [0, 2 pi)
         }
         self.x = x;
     }

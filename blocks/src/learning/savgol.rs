@@ -76,6 +76,34 @@ impl SavitzkyGolay {
         }
         out
     }
+
+    /// [`Self::apply`] on three rings at once (the same `oldest`), bit for bit its
+    /// three results: one pass over the coefficients with nine independent sums,
+    /// where three passes queue each sum's additions one after another (the DMP's
+    /// filter was 201 x 3 dependent additions per axis and tick).
+    pub fn apply3(&self, rings: [&[f64]; 3], oldest: usize) -> [[f64; 3]; 3] {
+        let len = self.len();
+        let [r0, r1, r2] = rings;
+        assert!(r0.len() == len && r1.len() == len && r2.len() == len, "rings of the window's length");
+        let split = oldest % len;
+        let mut out = [[0.0; 3]; 3];
+        let [c0, c1, c2] = &self.c;
+        // Oldest to newest, in two contiguous runs: ring[split..] with the first
+        // coefficients, then ring[..split] with the rest.
+        for (from, to, first) in [(split, len, 0), (0, split, len - split)] {
+            let coef = first..first + (to - from);
+            let samples = r0[from..to].iter().zip(&r1[from..to]).zip(&r2[from..to]);
+            let coefs = c0[coef.clone()].iter().zip(&c1[coef.clone()]).zip(&c2[coef]);
+            for (((x0, x1), x2), ((a, b), c)) in samples.zip(coefs) {
+                for (o, x) in out.iter_mut().zip([x0, x1, x2]) {
+                    o[0] += a * x;
+                    o[1] += b * x;
+                    o[2] += c * x;
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -109,6 +137,21 @@ mod tests {
         assert!((v - 0.3f64.sin()).abs() < 1e-5);
         assert!((d1 - w * 0.3f64.cos()).abs() < 2e-4 * w);
         assert!((d2 + w * w * 0.3f64.sin()).abs() < 2e-4 * w * w);
+    }
+
+    #[test]
+    fn three_rings_at_once_are_three_single_passes_bit_for_bit() {
+        let sg = SavitzkyGolay::new(10, 0.001).unwrap();
+        let len = sg.len();
+        let rings: Vec<Vec<f64>> = (0..3)
+            .map(|a| (0..len).map(|k| ((k * 7 + a * 3) as f64 * 0.37).sin() * (a + 1) as f64).collect())
+            .collect();
+        for oldest in [0, 1, 5, len - 1, len, 3 * len + 2] {
+            let all = sg.apply3([&rings[0], &rings[1], &rings[2]], oldest);
+            for (a, ring) in rings.iter().enumerate() {
+                assert_eq!(all[a], sg.apply(ring, oldest), "axis {a}, oldest {oldest}");
+            }
+        }
     }
 
     #[test]

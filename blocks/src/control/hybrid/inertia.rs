@@ -118,8 +118,22 @@ impl TaskInertia {
             };
             let v = &self.eigen.vectors;
             let vs = Matrix6::from_fn(|r, c| ks[r] * v[(r, c)]); // K^{1/2} U
-            self.lambda = vs * Matrix6::from_diagonal(&inv) * vs.transpose();
-            self.d_unit = vs * Matrix6::from_diagonal(&inv.map(f64::sqrt)) * vs.transpose();
+            let inv_sqrt = inv.map(f64::sqrt);
+            // Λ = vs diag(inv) vs^T and Λ # K = vs diag(inv^½) vs^T, both symmetric:
+            // the 21 entries of the lower triangle, each a sum over the 6 modes.
+            for r in 0..6 {
+                for c in 0..=r {
+                    let (mut l, mut d) = (0.0, 0.0);
+                    for k in 0..6 {
+                        let x = vs[(r, k)] * vs[(c, k)];
+                        l += x * inv[k];
+                        d += x * inv_sqrt[k];
+                    }
+                    (self.lambda[(r, c)], self.lambda[(c, r)]) = (l, l);
+                    (self.d_unit[(r, c)], self.d_unit[(c, r)]) = (d, d);
+                }
+            }
+            return;
         } else {
             let Some((inv, v)) = floored_inverse_eigen(&a) else {
                 self.clear();

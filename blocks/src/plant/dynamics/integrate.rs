@@ -51,7 +51,7 @@ use super::coriolis::ctqd;
 use super::crba::crba;
 use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
-use super::rnea::{gravity, rnea, RneaWork, GRAVITY};
+use super::rnea::{gravity_from_composite, rnea, RneaWork, GRAVITY};
 use super::spatial::SpatialInertia;
 use super::step_size::{
     crosses, fastest_mode, planned_normal_force, substeps_for, Mobility, CROSSING_SUBSTEPS, STIFF_BOUND,
@@ -94,12 +94,13 @@ pub struct ArmSim {
     kin_at: Option<DVector<f64>>,
     /// The mass matrix at `kin_at`.
     m_at: DMatrix<f64>,
+    /// The gravity torques `g(q)` at `kin_at` (from CRBA's composite inertias).
+    grav_at: DVector<f64>,
     rnea: RneaWork,
     composite: Vec<SpatialInertia>,
     /// Factor work buffer (`M`, then `L` in its lower triangle).
     m: DMatrix<f64>,
     bias: DVector<f64>,
-    grav: DVector<f64>,
     qs: DVector<f64>,
     qds: DVector<f64>,
     acc: DVector<f64>,
@@ -182,11 +183,11 @@ impl ArmSim {
             last_substeps: 0,
             kin_at: None,
             m_at: DMatrix::zeros(n, n),
+            grav_at: DVector::zeros(n),
             rnea: RneaWork::new(n),
             composite: vec![SpatialInertia::zero(); n],
             m: DMatrix::zeros(n, n),
             bias: DVector::zeros(n),
-            grav: DVector::zeros(n),
             qs: DVector::zeros(n),
             qds: DVector::zeros(n),
             acc: DVector::zeros(n),
@@ -214,14 +215,15 @@ impl ArmSim {
         self.q.len()
     }
 
-    /// Kinematics and mass matrix at `qs` into `kin` and `m_at`, unless they are
-    /// there already (bit-identical either way).
+    /// Kinematics, mass matrix and gravity torques at `qs` into `kin`, `m_at` and
+    /// `grav_at`, unless they are there already (bit-identical either way).
     fn place_at_qs(&mut self) {
         if self.kin_at.as_ref() == Some(&self.qs) {
             return;
         }
         self.kin.update(&self.chain, &self.qs);
         crba(&self.kin, &mut self.composite, &mut self.m_at);
+        gravity_from_composite(&self.kin, &self.composite, &GRAVITY, &mut self.grav_at);
         match &mut self.kin_at {
             Some(at) => at.copy_from(&self.qs),
             None => self.kin_at = Some(self.qs.clone()),
@@ -339,19 +341,16 @@ impl ArmSim {
         self.place_at_qs();
         rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
         let v_last = self.rnea.v[n - 1];
-        if self.gravity_compensation {
-            gravity(&self.kin, &GRAVITY, &mut self.grav);
-        } else {
-            self.grav.fill(0.0);
-        }
+        let compensate = self.gravity_compensation;
         for (i, (joint, tau_i)) in self.chain.joints.iter().zip(tau).enumerate() {
             let effort = joint.effort;
-            let mut tau_m = tau_i + self.grav[i];
+            let g_i = if compensate { self.grav_at[i] } else { 0.0 };
+            let mut tau_m = tau_i + g_i;
             if tau_m.abs() > effort {
                 tau_m = tau_m.clamp(-effort, effort);
                 self.limit_reached = true;
             }
-            self.tau_applied[i] += weight * (tau_m - self.grav[i]);
+            self.tau_applied[i] += weight * (tau_m - g_i);
             self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
         }
         let tip = self.kin.tip(&self.chain).pos;

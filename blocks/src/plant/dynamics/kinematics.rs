@@ -4,10 +4,40 @@
 //! computes what the dynamics algorithms need: each joint's motion subspace
 //! `S_i = (z_i, o_i × z_i)` (unit twist of joint i, about the base origin) and each
 //! body's inertia in base coordinates. No allocation after [`Kinematics::new`].
+//!
+//! Two shortcuts, both exact to rounding: a joint whose axis is a coordinate axis of
+//! its frame (every joint of the LWR) turns its parent's rotation by combining two
+//! columns (12 products instead of the general Rodrigues matrix and a 3 x 3 product);
+//! and `sin q`, `cos q` come from a reference angle's by the angle-sum formula when
+//! `q` is within [`TRIG_REUSE`] of it (the four RK4 stages of a tick and the next
+//! ticks, until the joint has turned that far: about one `sin_cos` per joint in many
+//! ticks instead of four per tick). The results depend on the sequence of calls only
+//! at the level of rounding, and not at all for a repeated `q`.
 
 use super::model::Chain;
 use super::spatial::{Frame, Spatial, SpatialInertia};
 use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3};
+
+/// Largest `|q - q_ref|` (rad) for which `sin q`, `cos q` are taken from the
+/// reference's by the angle sum with a Taylor series of the small angle (truncation
+/// below `TRIG_REUSE^9 / 9! < 3e-24`, far under the rounding of the sum).
+pub const TRIG_REUSE: f64 = 0.01;
+
+/// `(sin d, cos d)` of a small angle (`|d| <= TRIG_REUSE`) by Taylor series.
+fn small_sin_cos(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sin = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    let cos = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    (sin, cos)
+}
+
+/// A joint axis that is a coordinate axis of the joint frame: its index (0 = x) and sign.
+fn coordinate_axis(a: &Vector3<f64>) -> Option<(usize, f64)> {
+    (0..3).find_map(|k| {
+        let others_zero = (0..3).all(|o| o == k || a[o] == 0.0);
+        (others_zero && a[k].abs() == 1.0).then_some((k, a[k]))
+    })
+}
 
 /// Workspace and result of forward kinematics at one configuration.
 #[derive(Clone, Debug)]
@@ -21,6 +51,10 @@ pub struct Kinematics {
     /// Per joint, `K` and `K²` of the axis' cross-product matrix (Rodrigues:
     /// `R(θ) = I + sin θ K + (1 - cos θ) K²`).
     rodrigues: Vec<(Matrix3<f64>, Matrix3<f64>)>,
+    /// Per joint, its axis if that is a coordinate axis (index, sign).
+    coordinate: Vec<Option<(usize, f64)>>,
+    /// Per joint, the reference angle and its sine and cosine (NaN: none yet).
+    trig: Vec<(f64, f64, f64)>,
     /// Per body: mass, centre of mass and inertia about it, in the body frame.
     central: Vec<(f64, Vector3<f64>, Matrix3<f64>)>,
 }
@@ -42,6 +76,8 @@ impl Kinematics {
             .collect();
         let central = chain.bodies.iter().map(|b| (b.mass, b.com(), b.inertia_at_com())).collect();
         Self {
+            coordinate: chain.joints.iter().map(|j| coordinate_axis(&j.axis)).collect(),
+            trig: vec![(f64::NAN, f64::NAN, f64::NAN); n],
             body: vec![Frame::identity(); n],
             s: vec![Spatial::zero(); n],
             inertia: vec![SpatialInertia::zero(); n],
@@ -56,15 +92,44 @@ impl Kinematics {
         for (i, j) in chain.joints.iter().enumerate() {
             let joint = parent.compose(&j.origin);
             let z = joint.rot * j.axis;
-            let (sin, cos) = q[i].sin_cos();
-            let (k, k2) = &self.rodrigues[i];
-            let turn = Matrix3::identity() + k * sin + k2 * (1.0 - cos);
-            let body = Frame { rot: joint.rot * turn, pos: joint.pos };
+            let (sin, cos) = self.sin_cos(i, q[i]);
+            let rot = match self.coordinate[i] {
+                Some((a, sign)) => {
+                    // About coordinate axis a: columns b, c (cyclic after a) turn in their plane.
+                    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+                    let sin = sign * sin;
+                    let mut rot = joint.rot;
+                    let (rb, rc) = (joint.rot.column(b).into_owned(), joint.rot.column(c).into_owned());
+                    rot.set_column(b, &(rb * cos + rc * sin));
+                    rot.set_column(c, &(rc * cos - rb * sin));
+                    rot
+                }
+                None => {
+                    let (k, k2) = &self.rodrigues[i];
+                    joint.rot * (Matrix3::identity() + k * sin + k2 * (1.0 - cos))
+                }
+            };
+            let body = Frame { rot, pos: joint.pos };
             self.s[i] = Spatial::new(z, joint.pos.cross(&z));
             let (m, c, i_c) = &self.central[i];
             self.inertia[i] = SpatialInertia::from_com(*m, &body.point(c), &(body.rot * i_c * body.rot.transpose()));
             self.body[i] = body;
             parent = body;
+        }
+    }
+
+    /// `(sin q, cos q)` of joint `i`, from its reference angle when `q` is near it
+    /// (which then stays the reference), else directly (`q` the new reference).
+    fn sin_cos(&mut self, i: usize, q: f64) -> (f64, f64) {
+        let (q_ref, s_ref, c_ref) = self.trig[i];
+        let d = q - q_ref;
+        if d.abs() <= TRIG_REUSE {
+            let (sd, cd) = small_sin_cos(d);
+            (s_ref * cd + c_ref * sd, c_ref * cd - s_ref * sd)
+        } else {
+            let (sin, cos) = q.sin_cos();
+            self.trig[i] = (q, sin, cos);
+            (sin, cos)
         }
     }
 
@@ -164,6 +229,39 @@ mod tests {
         let tip = k.tip(&c);
         let expected = Vector3::new(0.39 + 0.078 + 0.12, 0.0, 0.3105 + 0.40);
         assert!((tip.pos - expected).norm() < 1e-12, "{}", tip.pos);
+    }
+
+    #[test]
+    fn shortcuts_agree_with_the_direct_formulas() {
+        let c = lwr();
+        let q = DVector::from_vec(vec![0.3, -0.7, 0.5, 1.2, -0.4, 0.9, 0.2]);
+        let mut fresh = Kinematics::new(&c);
+        fresh.update(&c, &q);
+        // Reached through references a little away from q (the angle-sum path).
+        let mut warm = Kinematics::new(&c);
+        warm.update(&c, &q.add_scalar(0.009));
+        warm.update(&c, &q);
+        // The general Rodrigues turn with direct sin_cos, by hand.
+        let mut parent = Frame::identity();
+        for (i, j) in c.joints.iter().enumerate() {
+            let joint = parent.compose(&j.origin);
+            let rot = joint.rot * super::super::spatial::axis_angle(&j.axis, q[i]);
+            for k in [&fresh, &warm] {
+                assert!((k.body[i].rot - rot).amax() < 1e-15, "joint {i}");
+                assert!((k.body[i].pos - joint.pos).amax() < 1e-15, "joint {i}");
+            }
+            parent = Frame { rot, pos: joint.pos };
+        }
+        // A repeated q gives the same numbers bit for bit.
+        let before = warm.body.clone();
+        warm.update(&c, &q);
+        assert_eq!(warm.body, before);
+        for d in [0.0, 1e-7, -3e-4, 0.01, -0.01] {
+            let (s, co) = small_sin_cos(d);
+            assert!((s - d.sin()).abs() <= 4.0 * f64::EPSILON * d.abs() && (co - d.cos()).abs() <= f64::EPSILON, "{d}");
+        }
+        assert_eq!(coordinate_axis(&Vector3::new(0.0, -1.0, 0.0)), Some((1, -1.0)));
+        assert_eq!(coordinate_axis(&Vector3::new(0.6, 0.8, 0.0)), None);
     }
 
     #[test]

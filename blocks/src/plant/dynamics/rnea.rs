@@ -9,7 +9,7 @@
 //! With `q̈ = 0` it gives the bias `C q̇ + g`. [`gravity`] is the cheaper `q̇ = q̈ = 0` case.
 
 use super::kinematics::Kinematics;
-use super::spatial::Spatial;
+use super::spatial::{Spatial, SpatialInertia};
 use nalgebra::{DVector, Vector3};
 
 /// Gravity of the base frame (m/s²): z up, so gravity along -z.
@@ -77,6 +77,22 @@ pub fn gravity(kin: &Kinematics, gravity: &Vector3<f64>, tau: &mut DVector<f64>)
     }
 }
 
+/// Gravity torques `g(q)` from the composite inertias of [`super::crba::crba`]
+/// (`composite[i]` the inertia of bodies `i..n`): `g_i = S_i · (I^c_i a_0)` with
+/// `a_0 = (0, -gravity)`, i.e. `S_i · (h^c_i × (-gravity), -m^c_i gravity)`: no pass
+/// over the bodies of its own. The same torques as [`gravity`] up to rounding.
+pub fn gravity_from_composite(
+    kin: &Kinematics,
+    composite: &[SpatialInertia],
+    gravity: &Vector3<f64>,
+    tau: &mut DVector<f64>,
+) {
+    let up = -gravity;
+    for (i, (s, c)) in kin.s.iter().zip(composite).enumerate() {
+        tau[i] = s.dot(&Spatial::new(c.h.cross(&up), up * c.mass));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,6 +137,10 @@ mod tests {
         assert!((tau[0] - t1).abs() < 1e-12 && (tau[1] - t2).abs() < 1e-12, "{tau} vs {t1} {t2}");
         let mut gt = DVector::zeros(2);
         gravity(&k, &GRAVITY, &mut gt);
+        assert!((gt[0] - g1).abs() < 1e-12 && (gt[1] - g2).abs() < 1e-12);
+        let (mut m, mut comp) = (nalgebra::DMatrix::zeros(2, 2), vec![SpatialInertia::zero(); 2]);
+        super::super::crba::crba(&k, &mut comp, &mut m);
+        gravity_from_composite(&k, &comp, &GRAVITY, &mut gt);
         assert!((gt[0] - g1).abs() < 1e-12 && (gt[1] - g2).abs() < 1e-12);
     }
 }
