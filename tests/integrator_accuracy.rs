@@ -3,8 +3,9 @@
 //! controller): the default run (one sub-step per millisecond unless the contact's
 //! stiffness needs more) and the same diagram with at least 16 sub-steps per tick,
 //! stepped side by side. Bounds (issue #10): the tool tip within 1 um and the contact
-//! force within 20 mN of the reference at every tick (measured: 0.18 um, 6.8 mN, both
-//! at the re-contact after the pause; the old fixed 4 sub-steps: 0.20 um, 4.4 mN).
+//! force within 20 mN of the reference at every tick (measured at 4a0ddcb: 0.226 um at the
+//! re-contact after the pause, t = 78.08 s, and 1.54 mN at t = 2.40 s; before it, 0.18 um and
+//! 6.8 mN; the old fixed 4 sub-steps: 0.20 um, 4.4 mN).
 
 mod common;
 
