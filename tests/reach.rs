@@ -64,8 +64,14 @@ fn sizes(v: &Value) -> (f64, f64) {
     }
 }
 
-/// (name, shape, a, b, normal, point) of the envelope's placement and tilt scenarios.
-fn envelope_surfaces() -> Vec<(String, Shape, f64, f64, Vector3<f64>, Vector3<f64>)> {
+/// (name, shape, a, b, normal, point) of a scenario's pattern.
+type Surface = (String, Shape, f64, f64, Vector3<f64>, Vector3<f64>);
+
+/// (name, start tip, normal, point) of a placement scenario.
+type Start = (String, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// The envelope's placement and tilt scenarios.
+fn envelope_surfaces() -> Vec<Surface> {
     let text = std::fs::read_to_string(common::repo("diagrams/sweeps/envelope.yaml")).unwrap();
     let doc: Value = serde_yaml::from_str(&text).unwrap();
     let mut out = Vec::new();
@@ -151,7 +157,7 @@ fn down_posture(chain: &Chain, p: &Vector3<f64>) -> DVector<f64> {
 
 /// (name, start tip, normal, point) of every placement scenario: the tip of its `robot.q0`
 /// override, else of the default start.
-fn placement_starts(chain: &Chain) -> Vec<(String, Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+fn placement_starts(chain: &Chain) -> Vec<Start> {
     let text = std::fs::read_to_string(common::repo("diagrams/sweeps/envelope.yaml")).unwrap();
     let doc: Value = serde_yaml::from_str(&text).unwrap();
     let mut out = Vec::new();
