@@ -13,18 +13,32 @@
 //! | `version` | the pa-graph version |
 //! | `git_commit` | the commit it was built from (only when built from a git checkout) |
 //! | `blocks` | JSON array of `{"name", "kind", "params"}`, the parameters after defaults |
+//! | `subsystem_files` | JSON object: every subsystem file's text as loaded, by resolved path |
+//! | `input_files` | JSON object: every file a block read (a user's URDF, a recording an `mcap_source` replays), by absolute path: `{"bytes", "sha256", "attachment"}` |
 //!
-//! `pa-graph run --from RUN.mcap` loads the diagram text, the subsystem files' texts, `--set`s
-//! and duration from this record and runs them again: the same binary gives a byte-identical
-//! file, even if the diagram's subsystem files have changed or gone since.
+//! The input files' bytes are MCAP attachments named [`INPUT_PREFIX`]`<absolute path>`
+//! (`attachment` names it), unless a file is longer than
+//! [`MAX_EMBEDDED_INPUT_BYTES`](pa_graph_engine::limits::MAX_EMBEDDED_INPUT_BYTES): then only
+//! its length and SHA-256 are recorded (`attachment` is null).
+//!
+//! `pa-graph run --from RUN.mcap` loads the diagram text, the subsystem files' texts, the input
+//! files' bytes, `--set`s and duration from the recording and runs them again: the same binary
+//! gives a byte-identical file, even if the diagram's subsystem files, URDF or replayed
+//! recording have changed or gone since. An input file recorded by hash only is read again,
+//! and refused if its SHA-256 differs.
 
-use pa_graph_engine::diagram::{self, DiagramError, Override};
+use pa_graph_engine::diagram::{self, DiagramError, ErrorKind, Override};
+use pa_graph_engine::input_files::{InputFiles, InputMap};
+use pa_graph_engine::record::Attachment;
 use pa_graph_engine::{record, Diagram, Registry};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Name of the provenance metadata record.
 pub const META_NAME: &str = "pa-graph.provenance";
+
+/// Name prefix of the attachments holding the input files' bytes (then the absolute path).
+pub const INPUT_PREFIX: &str = "pa-graph.input:";
 
 /// The pa-graph version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -47,6 +61,10 @@ pub struct Config {
     pub duration: Option<f64>,
     /// Subsystem files' texts to use instead of the files (by resolved path; empty: read them).
     pub files: BTreeMap<String, String>,
+    /// Input files' bytes to use instead of the files (by absolute path; empty: read them).
+    pub inputs: BTreeMap<String, Vec<u8>>,
+    /// The input files' SHA-256 a rerun must find (by absolute path): the recorded ones.
+    pub input_hashes: BTreeMap<String, String>,
 }
 
 impl Config {
@@ -57,7 +75,8 @@ impl Config {
         let text = diagram::read_text(path).map_err(|e| e.to_string())?;
         let parent = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let folder = std::path::absolute(&parent).unwrap_or(parent);
-        Ok(Self { text, file, folder, set: set.to_vec(), duration, files: BTreeMap::new() })
+        let (files, inputs, input_hashes) = Default::default();
+        Ok(Self { text, file, folder, set: set.to_vec(), duration, files, inputs, input_hashes })
     }
 
     /// The configuration a recording was made with (its [`META_NAME`] record), with further
@@ -79,6 +98,25 @@ impl Config {
             Some(t) => serde_json::from_str(t).map_err(|e| bad("subsystem_files", e.to_string()))?,
             None => BTreeMap::new(),
         };
+        // absent from recordings made before they were recorded: the files are read again
+        let recorded: BTreeMap<String, serde_json::Value> = match fields.get("input_files") {
+            Some(t) => serde_json::from_str(t).map_err(|e| bad("input_files", e.to_string()))?,
+            None => BTreeMap::new(),
+        };
+        let input_hashes = recorded
+            .iter()
+            .map(|(k, v)| {
+                Ok((
+                    k.clone(),
+                    v["sha256"].as_str().ok_or_else(|| bad("input_files", format!("{k}: no sha256")))?.to_string(),
+                ))
+            })
+            .collect::<Result<_, String>>()?;
+        let attached = record::read_attachments(path, INPUT_PREFIX).map_err(|e| format!("error: {e}"))?;
+        let inputs = attached
+            .into_iter()
+            .filter_map(|a| Some((a.name.strip_prefix(INPUT_PREFIX)?.to_string(), a.data)))
+            .collect();
         Ok(Self {
             text: get("diagram_yaml")?,
             file: get("diagram_file")?,
@@ -86,13 +124,58 @@ impl Config {
             set,
             duration,
             files,
+            inputs,
+            input_hashes,
         })
     }
 
-    /// Loads and checks the diagram, as a printable error.
+    /// Loads and checks the diagram, as a printable error. A rerun refuses an input file
+    /// recorded by hash only whose SHA-256 has changed.
     pub fn load(&self, registry: &Registry) -> Result<Diagram, DiagramError> {
         let overrides = self.set.iter().map(|s| Override::parse(s)).collect::<Result<Vec<_>, _>>()?;
-        diagram::load_str_with(&self.text, &self.file, &self.folder, registry, &overrides, Some(&self.files))
+        let inputs = InputFiles::with_given(self.inputs.clone());
+        let d = diagram::load_str_with(
+            &self.text,
+            &self.file,
+            &self.folder,
+            registry,
+            &overrides,
+            Some(&self.files),
+            &inputs,
+        )?;
+        for (path, f) in &d.input_files {
+            match self.input_hashes.get(path) {
+                Some(want) if *want != f.sha256 => {
+                    return Err(DiagramError::new(
+                        ErrorKind::MissingFile,
+                        &self.file,
+                        format!(
+                            "input file `{path}` is not the one the recording used: its SHA-256 is {}, the recording's {want}",
+                            f.sha256
+                        ),
+                    )
+                    .help("a file that large is recorded by its hash only: restore it to rerun the recording"))
+                }
+                _ => {}
+            }
+        }
+        Ok(d)
+    }
+
+    /// The attachments of a run of this configuration: the bytes of every input file `d`'s
+    /// blocks read that is small enough to embed.
+    pub fn attachments(d: &Diagram) -> Vec<Attachment> {
+        d.input_files
+            .iter()
+            .filter_map(|(path, f)| {
+                let data = f.bytes.as_deref()?.clone();
+                Some(Attachment {
+                    name: format!("{INPUT_PREFIX}{path}"),
+                    media_type: "application/octet-stream".into(),
+                    data,
+                })
+            })
+            .collect()
     }
 
     /// The [`META_NAME`] record of a run of this configuration, `d` the diagram it loaded.
@@ -104,6 +187,7 @@ impl Config {
             ("diagram_file".to_string(), self.file.clone()),
             ("diagram_folder".to_string(), self.folder.display().to_string()),
             ("subsystem_files".to_string(), serde_json::to_string(&d.subsystem_files).unwrap_or_default()),
+            ("input_files".to_string(), input_files_json(&d.input_files)),
             ("set".to_string(), serde_json::to_string(&self.set).unwrap_or_default()),
             ("duration_s".to_string(), self.duration.map(|s| format!("{s:?}")).unwrap_or_default()),
             ("version".to_string(), VERSION.to_string()),
@@ -114,6 +198,18 @@ impl Config {
         }
         (META_NAME.to_string(), fields)
     }
+}
+
+/// The `input_files` field: length, SHA-256 and attachment name of every input file.
+fn input_files_json(files: &InputMap) -> String {
+    let entries: serde_json::Map<String, serde_json::Value> = files
+        .iter()
+        .map(|(path, f)| {
+            let attachment = f.bytes.as_ref().map(|_| format!("{INPUT_PREFIX}{path}"));
+            (path.clone(), serde_json::json!({"bytes": f.len, "sha256": f.sha256, "attachment": attachment}))
+        })
+        .collect();
+    serde_json::Value::Object(entries).to_string()
 }
 
 #[cfg(test)]
@@ -130,6 +226,8 @@ mod tests {
             set: vec!["g.k=3.5".into()],
             duration: Some(0.25),
             files: BTreeMap::new(),
+            inputs: BTreeMap::new(),
+            input_hashes: BTreeMap::new(),
         };
         let d = c.load(&pa_graph_blocks::registry()).unwrap();
         let (name, f) = c.metadata(&d);
@@ -138,6 +236,7 @@ mod tests {
         assert_eq!(f["set"], r#"["g.k=3.5"]"#);
         assert_eq!(f["duration_s"], "0.25");
         assert_eq!(f["subsystem_files"], "{}", "no subsystem");
+        assert_eq!(f["input_files"], "{}", "no file read");
         assert_eq!(f["version"], VERSION);
         let blocks: serde_json::Value = serde_json::from_str(&f["blocks"]).unwrap();
         assert_eq!(blocks[0]["name"], "g");

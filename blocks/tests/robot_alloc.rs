@@ -57,7 +57,7 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 
 #[test]
 fn robot_tick_does_not_allocate() {
-    let ctx = BuildCtx { dt: 1e-3, base_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")) };
+    let ctx = BuildCtx::new(1e-3, PathBuf::from(env!("CARGO_MANIFEST_DIR")));
     let robot = Robot::build(RobotParams::default(), &ctx).unwrap();
     let mut h = Harness::new(robot, 1e-3);
     // A table 2 mm below the tip: the tool presses into it; the person pushes sideways.

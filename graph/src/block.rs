@@ -8,6 +8,7 @@
 //!
 //! Outputs therefore describe the system at time `t`; state advances after.
 
+use crate::input_files::InputFiles;
 use crate::kernel::Lowered;
 use crate::params::{ParamError, Params};
 use crate::port::{InputPort, OutputPort};
@@ -80,9 +81,28 @@ pub struct BuildCtx {
     pub dt: f64,
     /// Folder of the diagram file: relative file parameters resolve against it.
     pub base_dir: PathBuf,
+    /// Where file parameters' bytes come from, and the log of what was read (the recording's
+    /// provenance holds them): read files through [`read_file`](Self::read_file).
+    pub files: InputFiles,
 }
 
 impl BuildCtx {
+    /// The context of a diagram ticking every `dt` s whose files resolve against `base_dir`,
+    /// reading files from disk.
+    pub fn new(dt: f64, base_dir: impl Into<PathBuf>) -> Self {
+        Self { dt, base_dir: base_dir.into(), files: InputFiles::new() }
+    }
+
+    /// Reads file parameter `path` (resolved with [`resolve`](Self::resolve)): its absolute
+    /// path (for messages) and its bytes. A block reads its files only through this, so that
+    /// a recording can hold them and `run --from` can use them again.
+    pub fn read_file(&self, path: &str) -> (PathBuf, std::io::Result<Vec<u8>>) {
+        let resolved = self.resolve(path);
+        let absolute = std::path::absolute(&resolved).unwrap_or(resolved);
+        let bytes = self.files.read(&absolute);
+        (absolute, bytes)
+    }
+
     /// Resolves a file parameter relative to the diagram's folder.
     pub fn resolve(&self, path: &str) -> PathBuf {
         let p = PathBuf::from(path);

@@ -47,7 +47,7 @@ impl Harness {
 
     /// Builds kind `B` from `params`, then wraps it. Panics on invalid parameters.
     pub fn with_params<B: BlockKind>(params: B::Params, dt: f64) -> Self {
-        let ctx = BuildCtx { dt, base_dir: std::env::current_dir().unwrap_or_default() };
+        let ctx = BuildCtx::new(dt, std::env::current_dir().unwrap_or_default());
         match B::build(params, &ctx) {
             Ok(b) => Self::new(b, dt),
             Err(e) => panic!("{}: {e}", B::KIND),

@@ -17,6 +17,7 @@ pub mod block;
 pub mod diagram;
 pub mod dot;
 pub mod harness;
+pub mod input_files;
 pub mod kernel;
 pub mod limits;
 pub mod metrics;

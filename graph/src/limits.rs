@@ -30,8 +30,14 @@ pub const MAX_NAME_LEN: usize = 64;
 /// Longest diagram file (bytes).
 pub const MAX_DIAGRAM_BYTES: u64 = 16 << 20;
 
-/// Longest recording that is read back whole (`plot`, `recover`), in bytes: 8 GiB.
+/// Longest recording that is read back whole (`plot`, `recover`), and longest file a block
+/// reads (an `mcap_source`'s recording, a URDF), in bytes: 8 GiB.
 pub const MAX_RECORDING_BYTES: u64 = 8 << 30;
+
+/// Longest file a block reads (a URDF, a recording to replay) whose bytes a recording embeds
+/// for `run --from` (bytes): 64 MiB. A longer one is recorded by length and SHA-256 only, and a
+/// rerun reads it again and refuses it if it changed.
+pub const MAX_EMBEDDED_INPUT_BYTES: u64 = 64 << 20;
 
 /// How much of a user's value an error message quotes (characters); longer values are cut.
 pub const QUOTE_CHARS: usize = 60;

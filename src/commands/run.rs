@@ -53,7 +53,8 @@ pub fn run(
         }
     }
     let duration = config.duration;
-    let mut extras = Extras { metadata: vec![config.metadata(&d)], ..Extras::default() };
+    let mut extras =
+        Extras { metadata: vec![config.metadata(&d)], attachments: Config::attachments(&d), ..Extras::default() };
     pa_graph::foxglove::add(&config.text, &mut d, &config.folder, &mut extras)?;
     std::fs::create_dir_all(out)
         .map_err(|e| format!("error: cannot create the output folder {}: {e}", out.display()))?;

@@ -18,6 +18,7 @@ pub mod scene;
 
 use pa_graph_blocks::plant::urdf_source;
 use pa_graph_engine::diagram::Probe;
+use pa_graph_engine::input_files::InputFiles;
 use pa_graph_engine::record::{Attachment, Extras};
 use pa_graph_engine::{BuildCtx, Diagram};
 use scene::{Scene, Topics};
@@ -50,7 +51,11 @@ pub fn add(text: &str, d: &mut Diagram, folder: &Path, extras: &mut Extras) -> R
     let params = &d.blocks[ri].params;
     let text_param = |k: &str| params[k].as_str().unwrap_or_default().to_string();
     let (base, tip) = (text_param("base_link"), text_param("tip_link"));
-    let ctx = BuildCtx { dt: 1.0 / d.rate_hz, base_dir: folder.to_path_buf() };
+    // the bytes the robot block read (a rerun's recorded URDF), not the file as it is now
+    let ctx = BuildCtx {
+        files: InputFiles::replaying(&d.input_files),
+        ..BuildCtx::new(1.0 / d.rate_hz, folder.to_path_buf())
+    };
     let urdf = urdf_source::load(&text_param("urdf"), &ctx).map_err(|e| bad("robot", e))?;
     let joints = kinematics::joints(&urdf.text, &base, &tip).map_err(|e| bad("robot", e))?;
 

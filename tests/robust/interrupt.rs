@@ -109,15 +109,16 @@ fn start_slow_wipe(dir: &Path) -> Child {
     child
 }
 
-/// Sends SIGINT once (`twice == false`) or twice 50 ms apart; returns the time from the last
-/// signal to the exit, the exit code and stderr.
-fn interrupt_slow_run(twice: bool) -> (Duration, Option<i32>, String) {
+/// Sends `signals` (SIGINT, SIGTERM) 50 ms apart; returns the time from the last signal to
+/// the exit, the exit code and stderr.
+fn interrupt_slow_run(signals: &[&str]) -> (Duration, Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
     let mut child = start_slow_wipe(dir.path());
-    send(&child, "SIGINT");
-    if twice {
-        std::thread::sleep(Duration::from_millis(50));
-        send(&child, "SIGINT");
+    for (i, signal) in signals.iter().enumerate() {
+        if i > 0 {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        send(&child, signal);
     }
     let sent = Instant::now();
     let status = child.wait().unwrap();
@@ -127,22 +128,36 @@ fn interrupt_slow_run(twice: bool) -> (Duration, Option<i32>, String) {
     (waited, status.code(), err)
 }
 
-#[test]
-fn a_second_sigint_while_the_first_is_handled_aborts_at_once() {
-    // The premise: one SIGINT is handled at the end of the batch of ticks under way, which
+/// A second `second` 50 ms after a first `first`, while the first is still waiting for the
+/// batch of ticks under way: the process ends at once with `code`, without finalising.
+fn a_second_signal_aborts_at_once(first: &str, second: &str, first_code: i32, code: i32) {
+    // The premise: one signal is handled at the end of the batch of ticks under way, which
     // takes a while here, then the run finalises its file and says so.
-    let (once, code, err) = interrupt_slow_run(false);
-    assert_eq!(code, Some(130), "{err}");
-    assert!(err.contains("interrupted by SIGINT"), "{err}");
-    assert!(once > Duration::from_millis(150), "one SIGINT took only {once:?}: too fast to test a second one");
-    // A second SIGINT 50 ms later, still within that batch: the process ends at once, without
-    // waiting for the batch or finalising.
-    let (twice, code, err) = interrupt_slow_run(true);
-    assert_eq!(code, Some(130), "{err}");
-    assert!(!err.contains("interrupted by"), "the second SIGINT waited for the first to be handled: {err}");
+    let (once, exit, err) = interrupt_slow_run(&[first]);
+    assert_eq!(exit, Some(first_code), "{err}");
+    assert!(err.contains(&format!("interrupted by {first}")), "{err}");
+    assert!(once > Duration::from_millis(150), "one {first} took only {once:?}: too fast to test a second one");
+    let (twice, exit, err) = interrupt_slow_run(&[first, second]);
+    assert_eq!(exit, Some(code), "{err}");
+    assert!(!err.contains("interrupted by"), "the second signal waited for the first to be handled: {err}");
     assert!(
         twice < Duration::from_millis(100).max(once / 2),
-        "the second SIGINT took {twice:?} to end the run (one: {once:?})"
+        "the second signal ({second}) took {twice:?} to end the run (one {first}: {once:?})"
     );
-    eprintln!("one SIGINT: exit {once:?} after it; a second 50 ms later: exit {twice:?} after it");
+    eprintln!("one {first}: exit {once:?} after it; {second} 50 ms later: exit {twice:?} after it");
+}
+
+#[test]
+fn a_second_sigint_while_the_first_is_handled_aborts_at_once() {
+    a_second_signal_aborts_at_once("SIGINT", "SIGINT", 130, 130);
+}
+
+#[test]
+fn a_second_sigterm_while_the_first_is_handled_aborts_at_once() {
+    a_second_signal_aborts_at_once("SIGTERM", "SIGTERM", 143, 143);
+}
+
+#[test]
+fn a_sigint_after_a_sigterm_aborts_at_once_with_the_sigints_code() {
+    a_second_signal_aborts_at_once("SIGTERM", "SIGINT", 143, 130);
 }

@@ -110,3 +110,30 @@ fn a_diagram_file_beyond_the_size_limit_is_refused_unread() {
     assert!(size > limit);
     refused(&path, &[], &[&format!("{size} bytes"), &format!("limit of {limit} bytes")]);
 }
+
+#[test]
+fn recordings_beyond_the_size_limit_are_refused_unread() {
+    // a sparse file one byte over the limit: no disk space, and nothing may read it whole
+    let dir = tempfile::tempdir().unwrap();
+    let limit = pa_graph_engine::limits::MAX_RECORDING_BYTES;
+    let huge = dir.path().join("huge.mcap");
+    let f = std::fs::File::create(&huge).unwrap();
+    std::io::Write::write_all(&mut &f, b"\x89MCAP0\r\n").unwrap();
+    f.set_len(limit + 1).unwrap();
+    let needles = [format!("{}", limit + 1), format!("limit of {limit} bytes")];
+    for args in [vec!["plot", s(&huge)], vec!["recover", s(&huge), s(&dir.path().join("fixed.mcap"))]] {
+        let out = pa_graph(&args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(needles.iter().all(|n| err.contains(n.as_str())), "{args:?}: {err}");
+    }
+    // a block that reads a file: before tick 0, by `check` as by `run`
+    let replay = dir.path().join("replay.yaml");
+    std::fs::write(
+        &replay,
+        "name: replay\nrate: 100\nduration: 1\nblocks:\n  \
+         src: {kind: mcap_source, params: {file: huge.mcap, topic: /x/y}}\nrecord: [src]\n",
+    )
+    .unwrap();
+    refused(&replay, &[], &["error[bad-param]", "`file`", &needles[0], &needles[1]]);
+}

@@ -225,7 +225,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let bad = |p: EnergyTankParams| EnergyTank::build(p, &ctx).err().and_then(|e| e.param);
         let d = EnergyTankParams::default();
         assert_eq!(bad(EnergyTankParams { t_min: 0.0, ..d.clone() }).as_deref(), Some("t_min"));

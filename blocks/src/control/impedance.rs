@@ -399,7 +399,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let bad = |p: ImpedanceControllerParams| ImpedanceController::build(p, &ctx).err().and_then(|e| e.param);
         assert_eq!(bad(ImpedanceControllerParams { k_t: 0.0, ..Default::default() }).as_deref(), Some("k_t"));
         assert_eq!(

@@ -405,7 +405,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_params() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let err = |p| MomentumObserverBlock::build(p, &ctx).err().unwrap().param.unwrap();
         assert_eq!(err(MomentumObserverParams { gain: 0.0, ..Default::default() }), "gain");
         assert_eq!(err(MomentumObserverParams { joints: 0, ..Default::default() }), "joints");

@@ -712,7 +712,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_params() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let err = |p| TaskSupervisorBlock::build(p, &ctx).err().unwrap().param.unwrap();
         assert_eq!(err(TaskSupervisorParams { lift: -0.1, ..Default::default() }), "lift");
         assert_eq!(err(TaskSupervisorParams { speed: 0.0, ..Default::default() }), "speed");

@@ -465,7 +465,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let bad = [
             ("f_r", AutomationLevelParams { f_r: 0.0, ..Default::default() }),
             ("f_min", AutomationLevelParams { f_min: -0.01, ..Default::default() }),

@@ -816,7 +816,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let bad = [
             ("gamma_n", NormalEstimatorParams { gamma_n: f64::NAN, ..Default::default() }),
             ("beta_n", NormalEstimatorParams { beta_n: 0.0, ..Default::default() }),

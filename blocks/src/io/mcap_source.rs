@@ -194,9 +194,10 @@ impl BlockKind for McapSource {
             return Err(ParamError::new("interpolation", "must be `hold` for a `bool` output"));
         }
         pa_graph_engine::check::finite("offset", p.offset)?;
-        let path = ctx.resolve(&p.file);
-        let shown = std::path::absolute(&path).unwrap_or(path.clone()).display().to_string();
-        let bytes = std::fs::read(&path).map_err(|e| ParamError::new("file", format!("cannot read `{shown}`: {e}")))?;
+        // through the build context: the recording's provenance holds the file (`run --from`)
+        let (path, bytes) = ctx.read_file(&p.file);
+        let shown = path.display().to_string();
+        let bytes = bytes.map_err(|e| ParamError::new("file", format!("cannot read `{shown}`: {e}")))?;
         let track = read_track(&bytes, &shown, &p.topic, &p.fields, ty)?;
         let offset_ns = (p.offset * 1e9).round() as i64;
         Ok(Self { track, how, ty, offset_ns, looped: p.r#loop, file: shown, topic: p.topic })

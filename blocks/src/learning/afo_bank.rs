@@ -502,7 +502,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let e = AfoBankBlock::build(AfoBankParams { m: 0, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("m"));
         let e = AfoBankBlock::build(AfoBankParams { a: -1.0, ..Default::default() }, &ctx);

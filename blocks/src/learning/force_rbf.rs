@@ -236,7 +236,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let e = ForceRbfBlock::build(ForceRbfParams { lambda: 0.0, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("lambda"));
         let e = ForceRbfBlock::build(ForceRbfParams { h: -1.0, ..Default::default() }, &ctx);

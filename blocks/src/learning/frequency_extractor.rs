@@ -344,7 +344,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let e = FrequencyExtractorBlock::build(FrequencyExtractorParams { n_v: 1, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("n_v"));
         let e = FrequencyExtractorBlock::build(FrequencyExtractorParams { a_s: f64::NAN, ..Default::default() }, &ctx);

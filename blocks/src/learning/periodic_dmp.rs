@@ -474,7 +474,7 @@ mod tests {
 
     fn core() -> PeriodicDmp {
         let d = PeriodicDmpParams::default();
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         PeriodicDmpBlock::build(d, &ctx).map(|b| b.core).unwrap()
     }
 
@@ -564,7 +564,7 @@ mod tests {
         // an amplitude of 10.1. Smooth kernels (h = 2.5 N) make the mixture close to it everywhere
         // (kernel smoothing bias ~1 %), except near the learning front where the weights froze.
         let p = PeriodicDmpParams { h: 75.0, ..Default::default() };
-        let mut c = PeriodicDmpBlock::build(p, &BuildCtx { dt: DT, base_dir: ".".into() }).map(|b| b.core).unwrap();
+        let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
         // The learning front: learning runs 0.1 s (the filter's half window) behind the phase,
         // and the kernels within 0.5 rad of it (4 kernel widths at h = 75) were still being
         // refitted from their current visit when the training stopped. With the RLS memory a
@@ -595,7 +595,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let e = PeriodicDmpBlock::build(PeriodicDmpParams { lambda: 1.5, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("lambda"));
         let e = PeriodicDmpBlock::build(PeriodicDmpParams { filter_window: 0.004, ..Default::default() }, &ctx);

@@ -192,7 +192,7 @@ pub(crate) mod testing {
 
     /// The build context of a test at tick period `dt`.
     pub fn ctx(dt: f64) -> BuildCtx {
-        BuildCtx { dt, base_dir: ".".into() }
+        BuildCtx::new(dt, ".")
     }
 
     /// The parameter blamed by building `B` from `p` (panics if it builds).

@@ -218,7 +218,7 @@ mod tests {
 
     #[test]
     fn rejects_negative_noise() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let e = FtSensorBlock::build(FtSensorParams { noise_std: -1.0, ..Default::default() }, &ctx).err().unwrap();
         assert_eq!(e.param.as_deref(), Some("noise_std"));
         let e = FtSensorBlock::build(FtSensorParams { bias: [0.0, f64::NAN, 0.0], ..Default::default() }, &ctx)

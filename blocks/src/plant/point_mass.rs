@@ -348,7 +348,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let bad = |p: PointMassParams| PointMass::build(p, &ctx).err().and_then(|e| e.param);
         assert_eq!(bad(PointMassParams { joints: 5, ..Default::default() }).as_deref(), Some("joints"));
         assert_eq!(bad(PointMassParams { mass: 0.0, ..Default::default() }).as_deref(), Some("mass"));

@@ -314,7 +314,7 @@ mod tests {
     const DT: f64 = 1e-3;
 
     fn ctx() -> BuildCtx {
-        BuildCtx { dt: DT, base_dir: PathBuf::from(env!("CARGO_MANIFEST_DIR")) }
+        BuildCtx::new(DT, PathBuf::from(env!("CARGO_MANIFEST_DIR")))
     }
 
     fn harness(p: RobotParams) -> Harness {

@@ -473,7 +473,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_schedules() {
-        let ctx = BuildCtx { dt: 0.01, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.01, ".");
         let bad = |schedule: Vec<ScheduleEntry>| {
             SurfaceBlock::build(SurfaceParams { schedule, ..Default::default() }, &ctx).err().unwrap().param.unwrap()
         };
@@ -522,7 +522,7 @@ mod tests {
 
     #[test]
     fn rejects_entries_that_change_nothing_or_bad_materials() {
-        let ctx = BuildCtx { dt: 0.01, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.01, ".");
         let bad = |e: ScheduleEntry| {
             SurfaceBlock::build(SurfaceParams { schedule: vec![e], ..Default::default() }, &ctx).err().unwrap()
         };

@@ -39,22 +39,20 @@ pub fn load(spec: &str, ctx: &BuildCtx) -> Result<UrdfText, String> {
             .map(|t| UrdfText { text: t.to_string(), source: spec.to_string() })
             .ok_or_else(|| format!("no built-in URDF `{name}`; built in: {}", names.join(", ")));
     }
-    let resolved = ctx.resolve(spec);
-    let absolute = std::path::absolute(&resolved).unwrap_or_else(|_| resolved.clone());
-    std::fs::read_to_string(&resolved).map(|text| UrdfText { text, source: absolute.display().to_string() }).map_err(
-        |e| {
-            let relative = if Path::new(spec).is_absolute() {
-                String::new()
-            } else {
-                let base = std::path::absolute(&ctx.base_dir).unwrap_or_else(|_| ctx.base_dir.clone());
-                format!(" (`{spec}` relative to the diagram's folder `{}`)", base.display())
-            };
-            format!(
-                "cannot read URDF file `{}`{relative}: {e}; or use the built-in arm `{DEFAULT}`",
-                absolute.display()
-            )
-        },
-    )
+    // through the build context: the recording's provenance holds the file (`run --from`)
+    let (absolute, bytes) = ctx.read_file(spec);
+    let text = bytes.and_then(|b| {
+        String::from_utf8(b).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()))
+    });
+    text.map(|text| UrdfText { text, source: absolute.display().to_string() }).map_err(|e| {
+        let relative = if Path::new(spec).is_absolute() {
+            String::new()
+        } else {
+            let base = std::path::absolute(&ctx.base_dir).unwrap_or_else(|_| ctx.base_dir.clone());
+            format!(" (`{spec}` relative to the diagram's folder `{}`)", base.display())
+        };
+        format!("cannot read URDF file `{}`{relative}: {e}; or use the built-in arm `{DEFAULT}`", absolute.display())
+    })
 }
 
 #[cfg(test)]
@@ -63,7 +61,7 @@ mod tests {
     use std::path::PathBuf;
 
     fn ctx(dir: &str) -> BuildCtx {
-        BuildCtx { dt: 1e-3, base_dir: PathBuf::from(dir) }
+        BuildCtx::new(1e-3, PathBuf::from(dir))
     }
 
     #[test]

@@ -8,6 +8,7 @@ use super::schedule::{schedule, Edge};
 use super::subsystem::{Origin, Origins};
 use super::{BlockInstance, Diagram, Probe, Wire};
 use crate::block::BuildCtx;
+use crate::input_files::InputFiles;
 use crate::metrics::Metrics;
 use crate::params::ParamError;
 use crate::registry::Registry;
@@ -29,6 +30,8 @@ pub(super) struct Source<'a> {
     pub base_dir: &'a Path,
     /// Where flattened subsystem blocks were written.
     pub origins: &'a Origins,
+    /// Where blocks' file parameters are read from (and the log of what they read).
+    pub files: &'a InputFiles,
 }
 
 impl Source<'_> {
@@ -76,7 +79,7 @@ impl Source<'_> {
     /// The build context of block `name`: relative files resolve against its own file's folder.
     fn ctx_for(&self, name: &str, ctx: &BuildCtx) -> BuildCtx {
         match self.origins.get(name) {
-            Some(o) => BuildCtx { dt: ctx.dt, base_dir: o.base_dir.clone() },
+            Some(o) => BuildCtx { dt: ctx.dt, base_dir: o.base_dir.clone(), files: ctx.files.clone() },
             None => ctx.clone(),
         }
     }
@@ -171,7 +174,7 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
     let rate_hz = number("rate");
     let duration_s = number("duration");
     let description = top.get("description").and_then(Value::as_str).map(str::to_string);
-    let ctx = BuildCtx { dt: 1.0 / rate_hz, base_dir: src.base_dir.to_path_buf() };
+    let ctx = BuildCtx { dt: 1.0 / rate_hz, base_dir: src.base_dir.to_path_buf(), files: src.files.clone() };
 
     let Some(blocks_map) = top.get("blocks").and_then(Value::as_mapping) else {
         errs.push(
@@ -238,6 +241,7 @@ pub(super) fn build(src: &Source, root: &Value, registry: &Registry) -> Result<D
         plots: top.get("plots").cloned().unwrap_or(Value::Null),
         metrics,
         subsystem_files: Default::default(),
+        input_files: ctx.files.log(),
     })
 }
 

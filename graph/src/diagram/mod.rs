@@ -24,6 +24,7 @@ pub use marks::Pos;
 pub use overrides::Override;
 
 use crate::block::Block;
+use crate::input_files::{InputFiles, InputMap};
 use crate::metrics::Metrics;
 use crate::port::{InputPort, OutputPort};
 use crate::registry::Registry;
@@ -94,6 +95,9 @@ pub struct Diagram {
     pub metrics: Metrics,
     /// The text of every subsystem file it loaded, by resolved path ([`subsystem::Files`]).
     pub subsystem_files: subsystem::Files,
+    /// Every file its blocks read (a URDF, a recording to replay), by absolute path
+    /// ([`crate::input_files`]).
+    pub input_files: InputMap,
 }
 
 impl Diagram {
@@ -157,11 +161,12 @@ pub fn load_str(
     registry: &Registry,
     overrides: &[Override],
 ) -> Result<Diagram, DiagramError> {
-    load_str_with(text, file, base_dir, registry, overrides, None)
+    load_str_with(text, file, base_dir, registry, overrides, None, &InputFiles::new())
 }
 
 /// Like [`load_str`], with the subsystem files' texts taken from `files` where it holds their
-/// resolved path (the others are read from disk): a rerun from a recording uses the texts it
+/// resolved path (the others are read from disk), and the blocks' files read through `inputs`
+/// (which may hold their bytes): a rerun from a recording uses the texts and bytes it
 /// recorded, whatever the files hold now.
 pub fn load_str_with(
     text: &str,
@@ -170,8 +175,9 @@ pub fn load_str_with(
     registry: &Registry,
     overrides: &[Override],
     files: Option<&subsystem::Files>,
+    inputs: &InputFiles,
 ) -> Result<Diagram, DiagramError> {
-    load_checked(text, file, base_dir, registry, overrides, files).map_err(|e| blame_overrides(e, overrides))
+    load_checked(text, file, base_dir, registry, overrides, (files, inputs)).map_err(|e| blame_overrides(e, overrides))
 }
 
 /// The error with its position inside the `--set` value it is about, and no field longer than
@@ -195,7 +201,7 @@ fn load_checked(
     base_dir: &Path,
     registry: &Registry,
     overrides: &[Override],
-    files: Option<&subsystem::Files>,
+    (files, inputs): (Option<&subsystem::Files>, &InputFiles),
 ) -> Result<Diagram, DiagramError> {
     // A byte-order mark (editors on Windows write one) is not part of the YAML.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -260,7 +266,15 @@ fn load_checked(
             overridden.insert(format!("blocks/{}/params/{}{sub}", o.block, o.param), text.to_string());
         }
     }
-    let src = build::Source { file, text, marks: &marks, overridden: &overridden, base_dir, origins: &origins };
+    let src = build::Source {
+        file,
+        text,
+        marks: &marks,
+        overridden: &overridden,
+        base_dir,
+        origins: &origins,
+        files: inputs,
+    };
     let mut d = build::build(&src, &root, registry)?;
     check_limits(&d, file, &marks)?;
     check_times_with(&d, d.duration_s, |name, msg| src.err(ErrorKind::BadParam, &format!("blocks/{name}"), msg))?;
@@ -388,6 +402,7 @@ pub fn add_section(d: &mut Diagram, origin: &str, text: &str, section: Section) 
         overridden: &overridden,
         base_dir: Path::new(""),
         origins: &origins,
+        files: &InputFiles::new(),
     };
     match section {
         Section::Metrics => metrics::read_metrics(&src, &root, "", &d.blocks, &mut d.metrics),
@@ -432,6 +447,7 @@ pub fn add_criteria(d: &mut Diagram, c: &Criteria) -> Result<(), DiagramError> {
         overridden: &overridden,
         base_dir: Path::new(""),
         origins: &origins,
+        files: &InputFiles::new(),
     };
     metrics::read(&src, map, &c.at, &d.blocks, &mut d.metrics)
 }

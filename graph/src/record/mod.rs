@@ -49,7 +49,7 @@ mod writer;
 pub use channel::{time_ns, ChannelSpec};
 pub use error::RecordError;
 pub use extras::{Attachment, DerivedChannel, Extras, Publisher, Tee};
-pub use reader::{read, read_metadata, Recording, Series};
+pub use reader::{read, read_attachments, read_metadata, Recording, Series};
 pub use recorder::{Recorder, DEFAULT_QUEUE_SLOTS};
 pub use recover::{recover, Recovered};
 pub use writer::META_NAME;

@@ -185,6 +185,23 @@ pub fn read_metadata(path: &Path, name: &str) -> Result<Option<BTreeMap<String, 
     }
 }
 
+/// The attachments of the recording at `path` whose name starts with `prefix`, in file order
+/// (e.g. the input files `pa-graph run` embeds for `run --from`).
+pub fn read_attachments(path: &Path, prefix: &str) -> Result<Vec<super::Attachment>, RecordError> {
+    let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
+    let mcap_err = |e: mcap::McapError| bad(super::error::mcap_detail(&e));
+    let summary = mcap::read::Summary::read(&bytes)
+        .map_err(mcap_err)?
+        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    let mut out = Vec::new();
+    for index in summary.attachment_indexes.iter().filter(|a| a.name.starts_with(prefix)) {
+        let a = mcap::read::attachment(&bytes, index).map_err(mcap_err)?;
+        out.push(super::Attachment { name: a.name, media_type: a.media_type, data: a.data.into_owned() });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

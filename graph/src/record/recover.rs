@@ -31,7 +31,10 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<Recovered, RecordError> {
     if size > MAX_RECORDING_BYTES {
         return Err(RecordError::Malformed {
             path: broken.to_path_buf(),
-            reason: format!("{size} bytes, more than the {MAX_RECORDING_BYTES} bytes a recording may have"),
+            reason: format!(
+                "{size} bytes, more than the limit of {MAX_RECORDING_BYTES} bytes a recording may have \
+                 (limits::MAX_RECORDING_BYTES)"
+            ),
         });
     }
     let bytes = std::fs::read(broken).map_err(read_err)?;

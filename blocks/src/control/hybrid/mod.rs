@@ -360,7 +360,7 @@ mod block_tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let bad = |p: HybridControllerParams| HybridController::build(p, &ctx).err().and_then(|e| e.param);
         assert_eq!(bad(HybridControllerParams { k_t: 0.0, ..params(7) }).as_deref(), Some("k_t"));
         assert_eq!(bad(HybridControllerParams { k_i: f64::NAN, ..params(7) }).as_deref(), Some("k_i"));

@@ -37,7 +37,7 @@ fn write_file(file: &Path) {
 fn fixture() -> (tempfile::TempDir, BuildCtx) {
     let dir = tempfile::tempdir().unwrap();
     write_file(&dir.path().join("demo.mcap"));
-    let ctx = BuildCtx { dt: DT, base_dir: dir.path().to_path_buf() };
+    let ctx = BuildCtx::new(DT, dir.path().to_path_buf());
     (dir, ctx)
 }
 

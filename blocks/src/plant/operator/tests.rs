@@ -300,7 +300,7 @@ fn idle_without_script_and_block_level_validation() {
     assert_eq!(h.vec3("F_h"), Vector3::zeros());
     assert_eq!(h.vec3("target"), Vector3::new(1.0, 2.0, 3.0));
     assert_eq!(h.f64("phase"), 0.0);
-    let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+    let ctx = BuildCtx::new(DT, ".");
     let bad = params(
         "  - {do: approach}\n  - {do: demonstrate, pattern: square, size: 0.1, period: 2, force: 5, max_duration: 3}\n",
     );
