@@ -133,4 +133,36 @@ fn blocks_shows_plain_types_ports_the_script_grammar_and_h() {
         let h = t.lines().find(|l| l.trim_start().starts_with("h ")).unwrap_or_default();
         assert!(h.contains("10 x N") && h.contains("not newtons"), "`blocks {k}`: {h}");
     }
+    // both are the blocks' own parameter docs, read from the registry (no notes in the CLI)
+    let reg = pa_graph_blocks::registry();
+    let param = |kind: &str, name: &str| {
+        let docs = (reg.get(kind).unwrap().params)();
+        docs.into_iter().find(|p| p.name == name).unwrap()
+    };
+    let script = param("operator", "script");
+    assert!(script.details.contains("{do: grab") && op.contains(&script.details), "{}", script.details);
+    for k in ["periodic_dmp", "force_rbf"] {
+        let h = param(k, "h");
+        assert!(h.doc.contains("10 x N") && h.doc.contains("not newtons"), "{k}: {}", h.doc);
+    }
+}
+
+#[test]
+fn blocks_compatible_lists_each_roles_alternative_and_not_the_others() {
+    // the alternatives of the README's table, each found from the paper's kind of its role
+    for (paper, alternative) in [
+        ("normal_estimator", "plane_fit_normal"),
+        ("frequency_extractor", "zero_crossing_frequency"),
+        ("hybrid_controller", "impedance_controller"),
+        ("robot", "point_mass"),
+    ] {
+        let listed = pa_graph(&["blocks", "--compatible", paper]);
+        let kinds: Vec<&str> = listed.lines().filter_map(|l| l.split_whitespace().next()).collect();
+        assert!(kinds.contains(&alternative), "`blocks --compatible {paper}`: {listed}");
+        assert!(!kinds.contains(&paper), "`{paper}` listed as its own alternative: {listed}");
+        // a kind of another role, with other ports, is not offered
+        for other in ["gain", "periodic_dmp", "surface"] {
+            assert!(!kinds.contains(&other), "`blocks --compatible {paper}` offers `{other}`: {listed}");
+        }
+    }
 }

@@ -59,3 +59,20 @@ fn fig4_path_skips_the_t0_sample_that_would_draw_a_line_from_the_origin() {
     let inside = r.points("/rotation/p_d", from, 5.0);
     assert!(!inside.is_empty() && inside.iter().all(|p| p.x > 0.3), "{:?}", inside.first());
 }
+
+#[test]
+fn fig5_panel_c_draws_the_measured_force_dashed_in_a_colour_of_its_own() {
+    // F_d and -F_c nearly coincide once the force is learned: -F_c is dashed, and in a colour
+    // that none of F_d's three automatic ones (palette 0, 1, 2) is, so both stay visible
+    use pa_graph::plot::spec::{Body, LineStyle};
+    let text = std::fs::read_to_string(common::repo("diagrams/rotating_surface.yaml")).unwrap();
+    let figs = pa_graph::plot::spec::parse(&text, "rotating_surface.yaml").unwrap();
+    let fig5 = figs.iter().find(|f| f.file == "fig5").expect("fig5");
+    let Body::Time(panels) = &fig5.body else { panic!("fig5 is a time figure") };
+    let c = panels.iter().find(|p| p.title.as_deref().is_some_and(|t| t.starts_with("c)"))).expect("panel c");
+    let [f_d, f_c] = &c.series[..] else { panic!("panel c has F_d and -F_c: {:?}", c.series) };
+    assert_eq!(f_d.style, LineStyle::Solid);
+    assert!(f_d.colors.is_empty(), "F_d in the automatic colours");
+    assert_eq!(f_c.style, LineStyle::Dashed);
+    assert!(!f_c.colors.is_empty() && f_c.colors.iter().all(|&k| k > 2), "-F_c's colours: {:?}", f_c.colors);
+}

@@ -18,8 +18,25 @@ pub struct ParamDoc {
     pub default: String,
     /// Unit, e.g. `"m"`, `"1"`.
     pub unit: &'static str,
-    /// Description (the field's doc comment).
-    pub doc: &'static str,
+    /// Description: the first paragraph of the field's doc comment, on one line.
+    pub doc: String,
+    /// The rest of the field's doc comment, after its first empty line, with its line breaks
+    /// and indentation (e.g. the grammar of a structured parameter); empty if none.
+    /// `pa-graph blocks` prints it after the parameters.
+    pub details: String,
+}
+
+/// A doc comment's lines (as `///` gives them, with their leading space) split into its first
+/// paragraph, on one line, and the rest with its line breaks ([`ParamDoc::doc`],
+/// [`ParamDoc::details`]). Code fences (lines starting with three backticks, for rustdoc:
+/// a grammar in a ```` ```text ```` block) are left out.
+pub fn split_doc(lines: &[&str]) -> (String, String) {
+    let lines: Vec<&str> =
+        lines.iter().map(|l| l.strip_prefix(' ').unwrap_or(l)).filter(|l| !l.starts_with("```")).collect();
+    let first = lines.iter().position(|l| l.trim().is_empty()).unwrap_or(lines.len());
+    let doc = lines[..first].iter().map(|l| l.trim()).collect::<Vec<_>>().join(" ");
+    let rest = lines[first..].join("\n");
+    (doc, rest.trim_matches('\n').to_string())
 }
 
 /// A parameter struct.
@@ -190,16 +207,18 @@ macro_rules! params {
             fn docs() -> Vec<$crate::params::ParamDoc> {
                 let d = Self::default();
                 let _ = &d;
-                vec![$(
+                vec![$({
+                    let (doc, details) = $crate::params::split_doc(&[$($doc),*]);
                     $crate::params::ParamDoc {
                         name: stringify!($field).trim_start_matches("r#"),
                         ty: stringify!($ty),
                         // JSON is YAML's flow style: `[0.0,0.0,-1.0]` reads on one line.
                         default: $crate::serde_json::to_string(&d.$field).unwrap_or_default(),
                         unit: $unit,
-                        doc: concat!($($doc),*).trim_start(),
-                    },
-                )*]
+                        doc,
+                        details,
+                    }
+                },)*]
             }
         }
     };
@@ -214,7 +233,13 @@ mod tests {
         pub struct P {
             /// Gain.
             k: f64 = 2.0, "1";
-            /// A vector.
+            /// A vector,
+            /// over two lines.
+            ///
+            /// ```text
+            /// Details:
+            ///     kept as written
+            /// ```
             v: [f64; 3] = [1.0, 2.0, 3.0], "m";
         }
     }
@@ -229,6 +254,9 @@ mod tests {
         assert_eq!(d[1].default, "[1.0,2.0,3.0]");
         assert_eq!(d[1].ty, "[f64; 3]");
         assert_eq!(d[0].doc, "Gain.");
+        assert_eq!(d[0].details, "");
+        assert_eq!(d[1].doc, "A vector, over two lines.");
+        assert_eq!(d[1].details, "Details:\n    kept as written");
     }
 
     #[test]

@@ -6,40 +6,6 @@ use pa_graph_engine::diagram::plain;
 use pa_graph_engine::registry::{KindEntry, Registry};
 use pa_graph_engine::{Block, BuildCtx, InputPort, OutputPort};
 
-/// The operator's `script` grammar, printed with the `operator` kind (`Script` parameter).
-const SCRIPT_GRAMMAR: &str = "\
-script: a list of steps, each a mapping with `do:` (times s, lengths m, forces N):
-    - {do: approach, speed: 0.05, force: <N>, duration: 10}
-    - {do: demonstrate, pattern: circle|figure8|ellipse, size: <m>|[a, b], period: <s>,
-       offset: [u, w] | center: [x, y, z], force: <N>, force_amplitude: 0, blend: <s>,
-       until_kappa: <0..1>, hold_time: 1, max_duration: <s>}   (until_kappa or max_duration)
-    - {do: let_go, duration: <s>, until: <t s>}
-    - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>}
-    - {do: pause, duration: <s>}                                (followed by resume)
-    - {do: resume, duration: 0}
-";
-
-/// What a parameter's own doc leaves to the reader, by (kind, parameter): printed after it by
-/// `blocks`, `blocks --markdown` and in `schema`'s descriptions.
-const PARAM_NOTES: &[(&str, &str, &str)] = &[
-    (
-        "periodic_dmp",
-        "h",
-        "`10 N` means 10 x N, not newtons: 300 for N = 30 kernels; each kernel is a Gaussian in the \
-         phase of standard deviation 1/sqrt(h) rad, 0.058 rad for 300, about a quarter of the 2 pi / N \
-         spacing; a larger h gives narrower kernels",
-    ),
-    ("force_rbf", "h", "as the DMP's `h`: 300 = 10 x N for N = 30 kernels (not newtons); keep both equal"),
-];
-
-/// A parameter's doc with its note from [`PARAM_NOTES`], if any.
-pub fn param_doc(kind: &str, p: &pa_graph_engine::ParamDoc) -> String {
-    match PARAM_NOTES.iter().find(|(k, n, _)| *k == kind && *n == p.name) {
-        Some((_, _, note)) => format!("{} ({note})", p.doc.trim_end_matches('.')),
-        None => p.doc.to_string(),
-    }
-}
-
 /// Lists every kind, or shows one in full; `--compatible` and `--markdown` as in the module doc.
 pub fn blocks(kind: Option<&str>, compatible: Option<&str>, markdown: bool) -> Result<(), String> {
     let reg = crate::registry();
@@ -87,7 +53,7 @@ fn unknown(reg: &Registry, k: &str) -> String {
 /// A block of `e` built from default parameters, else from the first example
 /// parameters that build (kinds whose ports depend on them, e.g. `mux`); with those parameters.
 pub fn example(e: &KindEntry) -> Option<(Box<dyn Block>, &'static str)> {
-    let ctx = BuildCtx { dt: 0.001, base_dir: std::env::current_dir().unwrap_or_default() };
+    let ctx = BuildCtx::new(0.001, std::env::current_dir().unwrap_or_default());
     ["", "{type: vec3}", "{width: 3}", "{type: vector, width: 3}", "{signs: '++'}"].into_iter().find_map(|p| {
         let v: serde_yaml::Value = serde_yaml::from_str(p).unwrap_or(serde_yaml::Value::Null);
         (e.make)(&v, &ctx).ok().map(|b| (b, p))
@@ -150,12 +116,12 @@ pub fn describe(e: &KindEntry) -> String {
             plain::param_type(p.ty),
             p.default,
             p.unit,
-            param_doc(e.kind, p)
+            p.doc
         ));
     }
-    if docs.iter().any(|p| p.ty == "Script") {
-        s.push('\n');
-        s.push_str(SCRIPT_GRAMMAR);
+    // the parameters' longer docs (the operator's script grammar), as their blocks wrote them
+    for p in docs.iter().filter(|p| !p.details.is_empty()) {
+        s.push_str(&format!("\n{}\n", p.details));
     }
     s
 }
@@ -208,12 +174,12 @@ pub fn markdown(reg: &Registry) -> String {
                     plain::param_type(p.ty),
                     p.default,
                     p.unit,
-                    param_doc(e.kind, p).replace('\n', " ").replace('|', "\\|")
+                    p.doc.replace('\n', " ").replace('|', "\\|")
                 ));
             }
         }
-        if docs.iter().any(|p| p.ty == "Script") {
-            s.push_str(&format!("\n```text\n{SCRIPT_GRAMMAR}```\n"));
+        for p in docs.iter().filter(|p| !p.details.is_empty()) {
+            s.push_str(&format!("\n```text\n{}\n```\n", p.details));
         }
         let alt: Vec<String> = compatible_kinds(reg, e).iter().map(|c| format!("`{}`", c.kind)).collect();
         if !alt.is_empty() {

@@ -47,8 +47,8 @@ fn kind_schema(e: &KindEntry) -> Value {
     for p in (e.params)() {
         let mut s = param_schema(p.ty);
         let unit = if p.unit.is_empty() { String::new() } else { format!(" [{}]", p.unit) };
-        s["description"] =
-            json!(format!("{} ({}){unit}", super::blocks::param_doc(e.kind, &p), plain::param_type(p.ty)));
+        let details = if p.details.is_empty() { String::new() } else { format!("\n\n{}", p.details) };
+        s["description"] = json!(format!("{} ({}){unit}{details}", p.doc, plain::param_type(p.ty)));
         if let Ok(d) = serde_json::from_str::<Value>(&p.default) {
             s["default"] = d;
         }

@@ -84,7 +84,8 @@ params! {
     pub struct ForceRbfParams {
         /// Number of basis functions `N` (paper: 30); keep equal to the DMP's.
         n: usize = 30, "1";
-        /// Kernel width `h`; keep equal to the DMP's (see `basis` for the choice).
+        /// Kernel width `h`, as the DMP's: 10 x N, 300 for N = 30 kernels (a factor times the
+        /// number of kernels, not newtons); keep both equal (see `basis` for the choice).
         h: f64 = 300.0, "1";
         /// RLS forgetting factor `lambda`, per tick (paper: 0.999).
         lambda: f64 = 0.999, "1";

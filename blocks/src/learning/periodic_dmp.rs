@@ -307,7 +307,10 @@ params! {
     pub struct PeriodicDmpParams {
         /// Number of basis functions `N` (paper: 30).
         n: usize = 30, "1";
-        /// Kernel width `h` of `Psi = exp(h (cos(Phi - c) - 1))`: 10 N (see `basis` for the choice).
+        /// Kernel width `h` of `Psi = exp(h (cos(Phi - c) - 1))`: 10 x N, 300 for N = 30 kernels
+        /// (a factor times the number of kernels, not newtons). Each kernel is a Gaussian in the
+        /// phase of standard deviation 1/sqrt(h) rad, 0.058 rad for 300, about a quarter of the
+        /// 2 pi / N spacing; a larger h gives narrower kernels (see `basis` for the choice).
         h: f64 = 300.0, "1";
         /// Gain `a_y` of eq. (10) (paper: 20).
         a_y: f64 = 20.0, "1";

@@ -507,7 +507,20 @@ params! {
         tremor_hz: f64 = 8.0, "Hz";
         /// Seed of the tremor generator.
         seed: u64 = 0, "1";
-        /// The steps, each `{do: approach|demonstrate|let_go|grab|pause|resume, ...}` (grammar: `pa-graph blocks operator`).
+        /// The steps, each `{do: approach|demonstrate|let_go|grab|pause|resume, ...}` (grammar
+        /// below, printed by `pa-graph blocks operator`).
+        ///
+        /// ```text
+        /// script: a list of steps, each a mapping with `do:` (times s, lengths m, forces N):
+        ///     - {do: approach, speed: 0.05, force: <N>, duration: 10}
+        ///     - {do: demonstrate, pattern: circle|figure8|ellipse, size: <m>|[a, b], period: <s>,
+        ///        offset: [u, w] | center: [x, y, z], force: <N>, force_amplitude: 0, blend: <s>,
+        ///        until_kappa: <0..1>, hold_time: 1, max_duration: <s>}   (until_kappa or max_duration)
+        ///     - {do: let_go, duration: <s>, until: <t s>}
+        ///     - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>}
+        ///     - {do: pause, duration: <s>}                                (followed by resume)
+        ///     - {do: resume, duration: 0}
+        /// ```
         script: Script = Vec::new(), "s, m, N";
     }
 }
