@@ -244,4 +244,42 @@ mod tests {
         assert_eq!(blocks[1]["kind"], "constant");
         assert!(blocks[1]["params"].as_object().is_some_and(|o| !o.is_empty()), "defaults filled in: {blocks}");
     }
+
+    #[test]
+    fn an_input_file_whose_hash_differs_from_the_recorded_one_is_refused() {
+        // what `--from` does for a file too large to embed: read it again, compare the hash
+        let dir = std::env::temp_dir().join(format!("pa-graph-provenance-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let reg = pa_graph_blocks::registry();
+        let source = "name: src\nrate: 10\nduration: 1\nblocks:\n  c: {kind: constant}\nrecord: [c]\n";
+        let mut sim = pa_graph_engine::Simulation::new(diagram::load_str(source, "src.yaml", &dir, &reg, &[]).unwrap());
+        sim.record_to(&dir.join("src.mcap")).unwrap();
+        sim.run().unwrap();
+        sim.finish().unwrap();
+        let text = "name: r\nrate: 10\nduration: 0.5\nblocks:\n  \
+                    s: {kind: mcap_source, params: {file: src.mcap, topic: /c/y}}\nrecord: [s]\n";
+        let mut c = Config {
+            text: text.into(),
+            file: "r.yaml".into(),
+            folder: dir.clone(),
+            set: Vec::new(),
+            duration: None,
+            files: BTreeMap::new(),
+            inputs: BTreeMap::new(),
+            input_hashes: BTreeMap::new(),
+        };
+        let d = c.load(&reg).unwrap();
+        let (path, file) = d.input_files.iter().next().expect("the recording read is logged");
+        assert_eq!(
+            file.sha256,
+            pa_graph_engine::input_files::sha256_hex(&std::fs::read(dir.join("src.mcap")).unwrap())
+        );
+        // the recorded hash: accepted; another: refused, naming the file and both hashes
+        c.input_hashes = BTreeMap::from([(path.clone(), file.sha256.clone())]);
+        assert!(c.load(&reg).is_ok());
+        c.input_hashes = BTreeMap::from([(path.clone(), "0".repeat(64))]);
+        let e = c.load(&reg).err().expect("refused").to_string();
+        assert!(e.contains(path.as_str()) && e.contains(&file.sha256) && e.contains(&"0".repeat(64)), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
