@@ -463,7 +463,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: 0.001, base_dir: ".".into() };
+        let ctx = BuildCtx::new(0.001, ".");
         let e =
             FrequencyExtractorBlock::build(FrequencyExtractorParams { max_period: 0.0, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("max_period"));

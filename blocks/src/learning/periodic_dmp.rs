@@ -323,7 +323,10 @@ params! {
     pub struct PeriodicDmpParams {
         /// Number of basis functions `N` (paper: 30).
         n: usize = 30, "1";
-        /// Kernel width `h` of `Psi = exp(h (cos(Phi - c) - 1))`: 10 N (see `basis` for the choice).
+        /// Kernel width `h` of `Psi = exp(h (cos(Phi - c) - 1))`: 10 x N, 300 for N = 30 kernels
+        /// (a factor times the number of kernels, not newtons). Each kernel is a Gaussian in the
+        /// phase of standard deviation 1/sqrt(h) rad, 0.058 rad for 300, about a quarter of the
+        /// 2 pi / N spacing; a larger h gives narrower kernels (see `basis` for the choice).
         h: f64 = 300.0, "1";
         /// Gain `a_y` of eq. (10) (paper: 20).
         a_y: f64 = 20.0, "1";
@@ -490,7 +493,7 @@ mod tests {
 
     fn core() -> PeriodicDmp {
         let d = PeriodicDmpParams::default();
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         PeriodicDmpBlock::build(d, &ctx).map(|b| b.core).unwrap()
     }
 
@@ -580,7 +583,7 @@ mod tests {
         // an amplitude of 10.1. Smooth kernels (h = 2.5 N) make the mixture close to it everywhere
         // (kernel smoothing bias ~1 %), except near the learning front where the weights froze.
         let p = PeriodicDmpParams { h: 75.0, ..Default::default() };
-        let mut c = PeriodicDmpBlock::build(p, &BuildCtx { dt: DT, base_dir: ".".into() }).map(|b| b.core).unwrap();
+        let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
         // The learning front: learning runs 0.1 s (the filter's half window) behind the phase,
         // and the kernels within 0.5 rad of it (4 kernel widths at h = 75) were still being
         // refitted from their current visit when the training stopped. With the RLS memory a
@@ -611,7 +614,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let ctx = BuildCtx { dt: DT, base_dir: ".".into() };
+        let ctx = BuildCtx::new(DT, ".");
         let e = PeriodicDmpBlock::build(PeriodicDmpParams { lambda: 1.5, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("lambda"));
         let e = PeriodicDmpBlock::build(PeriodicDmpParams { filter_window: 0.004, ..Default::default() }, &ctx);
