@@ -52,6 +52,7 @@ record:
   - {signal: robot.limit, every: 10}
   - {signal: oscillators.omega, every: 10}
   - {signal: frequency.Omega, every: 10}
+  - {signal: frequency.omega_used, every: 10}   # the omega_i eq. (9) takes (their means over a period)
   - {signal: kappa.kappa, every: 10}
   - {signal: normal.n_c, every: 10}
   - {signal: normal.contact, every: 10}

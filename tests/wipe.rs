@@ -42,10 +42,21 @@ fn experiment_1_learns_takes_over_and_adapts_to_the_rotated_surface() {
     eprintln!("Omega: worst relative error {:.4} from 5 periods on", worst);
     assert!(worst < 0.03, "Omega off by {worst}");
     for t in r.times("/frequency/Omega", t_demo + 5.0 * T_CIRCLE, end) {
-        // Eq. (9) with the extractor's floor of 0.1 rad/s on each omega_i.
-        let (o, w) = (r.f("/frequency/Omega", t), r.at("/oscillators/omega", t));
+        // Eq. (9) with the extractor's floor of 0.1 rad/s on each omega_i, on the omega_i it
+        // takes (each oscillator's mean over one of its periods, `frequency.omega_used`).
+        let (o, w) = (r.f("/frequency/Omega", t), r.at("/frequency/omega_used", t));
         let moving = w[0].min(w[1]).max(0.1);
         assert!((o - moving).abs() <= 1e-3 * moving, "t = {t}: Omega {o} is not from the moving axes {w:?}");
+    }
+    for t in r.times("/frequency/Omega", t_demo + 5.0 * T_CIRCLE, t_grab) {
+        // ... which, once the circle is learned, are the oscillators' own within 1 %.
+        let (w, osc) = (r.at("/frequency/omega_used", t), r.at("/oscillators/omega", t));
+        for i in 0..2 {
+            assert!(
+                (w[i] - osc[i]).abs() <= 0.01 * osc[i],
+                "t = {t}: omega_used {w:?} far from the oscillators' {osc:?}"
+            );
+        }
     }
 
     // kappa reaches 0.99 within 8 periods of the demonstration's start.

@@ -70,6 +70,7 @@
 //! | `Omega` | out | f64 | rad/s | | fundamental frequency, eq. (9) |
 //! | `p_v` | out | vec3 | m^2 | | sliding variances |
 //! | `p_bar` | out | vec3 | 1 | | sigmoid weights |
+//! | `omega_used` | out | vec3 | rad/s | | the `omega_i` eq. (9) takes: their means over one period (`omega` itself with `mean_periods = 0` or before the first sample) |
 //!
 //! The variances in the outputs are those of the samples up to the previous tick
 //! (`p` is a state input, read in the update phase).
@@ -211,6 +212,7 @@ const IN_HOLD: usize = 3;
 const OUT_OMEGA: usize = 0;
 const OUT_PV: usize = 1;
 const OUT_PBAR: usize = 2;
+const OUT_OMEGA_USED: usize = 3;
 
 impl BlockKind for FrequencyExtractorBlock {
     const KIND: &'static str = "frequency_extractor";
@@ -259,6 +261,12 @@ impl Block for FrequencyExtractorBlock {
             OutputPort::new("Omega", PortType::F64, "rad/s", "fundamental frequency, eq. (9)"),
             OutputPort::new("p_v", PortType::Vec3, "m^2", "sliding variance of p over N_v samples"),
             OutputPort::new("p_bar", PortType::Vec3, "1", "sigmoid weights of the variances"),
+            OutputPort::new(
+                "omega_used",
+                PortType::Vec3,
+                "rad/s",
+                "the omega_i eq. (9) takes: their means over one period",
+            ),
         ]
     }
 
@@ -274,6 +282,7 @@ impl Block for FrequencyExtractorBlock {
         y.set_f64(OUT_OMEGA, o);
         y.set_slice(OUT_PV, &self.core.variances());
         y.set_slice(OUT_PBAR, &p_bar);
+        y.set_slice(OUT_OMEGA_USED, &omega);
     }
 
     fn update(&mut self, _tick: &Tick, u: &Inputs) {
