@@ -143,7 +143,7 @@ impl OmegaChange {
 
     /// Takes this tick's `Omega` (rad/s); returns `rho` (kept between samples).
     pub fn push(&mut self, omega: f64) -> f64 {
-        if self.count % self.every == 0 && omega.is_finite() {
+        if self.count.is_multiple_of(self.every) && omega.is_finite() {
             self.head = (self.head + 1) % self.ring.len();
             self.ring[self.head] = omega;
             self.len = (self.len + 1).min(self.ring.len());
