@@ -47,7 +47,9 @@
 //! patterns kappa rose (and froze eqs. (5)-(8)) while `Omega` still moved. The term only stops
 //! the rise: `Omega` frozen at kappa = 1 still shows its last change for up to two periods, and
 //! lowering kappa then (the person gone) let the robot learn its own motion (measured: a 6 s
-//! circle's Omega collapsed to the oscillators' floor). `Omega` is sampled
+//! circle's Omega collapsed to the oscillators' floor). It acts while the person teaches: from
+//! kappa <= `rearm` (0.1: the start, a grab) until kappa reaches 1; a bump that dents kappa while
+//! the robot wipes alone does not re-arm it, and kappa recovers as printed. `Omega` is sampled
 //! every `omega_sample` into a ring of `period_max` (allocated at build); `lambda_3 = 0` is the
 //! printed form.
 //!
@@ -112,6 +114,8 @@ pub struct AutomationLevelConfig {
     pub force_excess: bool,
     /// Power of the frequency term, `(rho / lambda_3)^omega_power` (as eq. (4)'s 3 on the force).
     pub omega_power: f64,
+    /// The frequency term acts from kappa <= `rearm` (a hand-over to a person) until kappa = 1.
+    pub rearm: f64,
 }
 
 /// The relative change of `Omega` from one of its periods to the next: the means of `Omega` over
@@ -206,6 +210,8 @@ pub struct AutomationLevel {
     msq: f64,
     started: bool,
     omega: OmegaChange,
+    /// The frequency term acts (the person teaches): from kappa <= `rearm` until kappa = 1.
+    armed: bool,
 }
 
 impl AutomationLevel {
@@ -214,7 +220,8 @@ impl AutomationLevel {
     pub fn new(cfg: AutomationLevelConfig, kappa0: f64, omega: OmegaChange) -> Self {
         let kappa = kappa0.clamp(0.0, 1.0);
         let kappa_r = Self::rate(&cfg, kappa, 1.0);
-        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega }
+        let armed = kappa < 1.0;
+        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega, armed }
     }
 
     /// Takes this tick's fundamental frequency `Omega` (rad/s) for the `lambda_3` term.
@@ -294,12 +301,17 @@ impl AutomationLevel {
             f_h.norm()
         };
         let b = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h, self.lambda_1()); // eq. (4)
-        let a = Self::gated(&self.cfg, b, self.omega.rho());
+        let a = if self.armed { Self::gated(&self.cfg, b, self.omega.rho()) } else { b };
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
             let offset = self.cfg.f_r * self.cfg.f_min;
             let next = (self.kappa + offset) * (a * dt / self.cfg.f_r).exp() - offset;
             self.kappa = next.clamp(0.0, 1.0); // eq. (3): saturation at 0 and 1
+        }
+        if self.kappa >= 1.0 {
+            self.armed = false;
+        } else if self.kappa <= self.cfg.rearm {
+            self.armed = true;
         }
         self.kappa_r = Self::rate(&self.cfg, self.kappa, a);
     }
@@ -352,6 +364,11 @@ params! {
         /// Power of the frequency term, (rho / lambda_3)^omega_power: as eq. (4)'s 3 on the
         /// force, a change well under lambda_3 barely slows kappa, one of lambda_3 stops it.
         omega_power: f64 = 3.0, "1";
+        /// The frequency term acts while the person teaches: from kappa <= rearm (the start, a
+        /// grab) until kappa reaches 1. A disturbance that only dents kappa (a bump while the
+        /// robot wipes alone) leaves it off: held there, the oscillators would learn the robot's
+        /// own disturbed motion (tests/faults.rs' 30 N bump: Omega 2.08 -> 0.64 rad/s).
+        rearm: f64 = 0.1, "1";
         /// Interval at which Omega is sampled for its change per period.
         omega_sample: f64 = 0.01, "s";
         /// Longest period the change of Omega is measured over (the ring's length).
@@ -392,6 +409,7 @@ impl BlockKind for AutomationLevelBlock {
             lambda_3: check::non_negative("lambda_3", p.lambda_3)?,
             force_excess: p.force_excess,
             omega_power: check::positive("omega_power", p.omega_power)?,
+            rearm: check::in_range("rearm", p.rearm, 0.0, 1.0)?,
         };
         let kappa0 = check::in_range("kappa0", p.kappa0, 0.0, 1.0)?;
         let sample = check::positive("omega_sample", p.omega_sample)?;
@@ -726,6 +744,24 @@ mod tests {
             }
             assert_eq!(h.f64("kappa"), 1.0, "lambda_3 {lambda_3}");
         }
+        // Dented from 1 to about 0.6 by a force (not re-armed), kappa recovers as printed while
+        // Omega moves; from 0.05 (re-armed) it is held.
+        for (dent, recovers) in [(0.35, true), (2.2, false)] {
+            let p = AutomationLevelParams { kappa0: 1.0, lambda_3: 0.03, ..printed() };
+            let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+            h.set_mat3("R", &table).set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0));
+            for k in 0..(dent * 1000.0) as usize {
+                h.set_f64("Omega", ramp(k as f64 * DT)).tick();
+            }
+            h.set_vec3("F_h", Vector3::zeros());
+            let dented = h.f64("kappa");
+            for k in 0..5000 {
+                h.set_f64("Omega", ramp(dent + k as f64 * DT)).tick();
+            }
+            let kappa = h.f64("kappa");
+            eprintln!("dented to {dented:.3}: kappa {kappa:.3} 5 s later");
+            assert!(dented < 0.7 && (kappa == 1.0) == recovers, "dented to {dented}: {kappa}");
+        }
         // Omega steady: rises as printed after two periods of Omega samples.
         let p = AutomationLevelParams { kappa0: 0.3, lambda_3: 0.03, ..printed() };
         let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
@@ -764,6 +800,7 @@ mod tests {
             ("omega_power", AutomationLevelParams { omega_power: 0.0, ..Default::default() }),
             ("omega_sample", AutomationLevelParams { omega_sample: 0.0, ..Default::default() }),
             ("period_max", AutomationLevelParams { period_max: f64::NAN, ..Default::default() }),
+            ("rearm", AutomationLevelParams { rearm: 1.5, ..Default::default() }),
         ];
         for (name, p) in bad {
             let e = AutomationLevelBlock::build(p, &ctx).err().expect(name);
