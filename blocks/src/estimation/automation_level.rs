@@ -50,8 +50,8 @@
 //! circle's Omega collapsed to the oscillators' floor). It acts while the person teaches: from
 //! kappa <= `rearm` (0.1: the start, a grab) until kappa reaches 1; a bump that dents kappa while
 //! the robot wipes alone does not re-arm it, and kappa recovers as printed. `Omega` is sampled
-//! every `omega_sample` into a ring of `period_max` (allocated at build); `lambda_3 = 0` is the
-//! printed form.
+//! every `omega_sample` into a ring of `period_max` (allocated at build); `lambda_3 = 0` (the
+//! default) is the printed form.
 //!
 //! # The pressing force is the task (a deviation: `force_excess`)
 //! `|F_h'|` is the operator force with its normal part counted only outside `[0, F_d . n]`, the
@@ -354,9 +354,12 @@ params! {
         /// Threshold of the learned frequency's relative change over its own last period,
         /// |Omega(t) - Omega(t - 2 pi / Omega)| / Omega: the term rho / lambda_3 in eq. (4)'s
         /// bracket keeps kappa from rising while eq. (9) still moves (README: deviations).
-        /// 0.03: Omega moving by the paper's own 3 % tolerance from one period to the next stops
-        /// kappa's rise. 0: no such term (printed form).
-        lambda_3: f64 = 0.03, "1";
+        /// 0.03 stops kappa's rise when Omega moves by the paper's own 3 % tolerance from one
+        /// period to the next. Default 0: no such term (printed form), since eq. (9) on each
+        /// omega_i's mean over a period (`frequency_extractor.mean_periods`) settles Omega on
+        /// the slow patterns by itself, and 0.03 on top of it measured slower hand-overs after a
+        /// grab (wipe's figure-8: 5.0 -> 6.3 periods; README: deviations).
+        lambda_3: f64 = 0.0, "1";
         /// Eq. (4)'s |F_h| counts the operator force's normal part only outside [0, F_d . n]:
         /// pressing (up to) the learned force is the demonstration, not a correction (README:
         /// deviations, the 20 N demonstration). false: the printed |F_h|.

@@ -18,7 +18,8 @@
 //!
 //! # Ports
 //! As `frequency_extractor`: inputs `p` (m), `omega` (rad/s, unused),
-//! `kappa`, `hold`; outputs `Omega` (rad/s), `p_v` (m^2), `p_bar`.
+//! `kappa`, `hold`; outputs `Omega` (rad/s), `p_v` (m^2), `p_bar`, `omega_used` (rad/s: the
+//! crossing frequencies `omega_i` eq. (9) takes).
 //!
 //! # Parameters
 //! `n_v = 4000` samples, `hysteresis = 0.25`, `omega_init = 2 pi 0.3 rad/s`
@@ -159,6 +160,7 @@ impl Block for ZeroCrossingFrequencyBlock {
             ),
             OutputPort::new("p_v", PortType::Vec3, "m^2", "sliding variance of p over N_v samples"),
             OutputPort::new("p_bar", PortType::Vec3, "1", "sigmoid weights of the variances"),
+            OutputPort::new("omega_used", PortType::Vec3, "rad/s", "the crossing frequencies omega_i eq. (9) takes"),
         ]
     }
 
@@ -170,6 +172,7 @@ impl Block for ZeroCrossingFrequencyBlock {
         y.set_f64(0, o);
         y.set_slice(1, &p_v);
         y.set_slice(2, &p_bar);
+        y.set_slice(3, &omega);
     }
 
     fn update(&mut self, tick: &Tick, u: &Inputs) {
