@@ -165,7 +165,9 @@ fn envelope_ci_subset_passes() {
     assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
 }
 
-/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet).
+/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet, and
+/// `noise`/`noise_pause` none since `kappa_before_demo`: with F/T noise or tremor kappa reaches 1
+/// during the approach, before anything is demonstrated; README, "Sweeps").
 const CI_SUBSET: [&str; 13] = [
     "rotating_surface",
     "tilt_x_30",
@@ -177,7 +179,7 @@ const CI_SUBSET: [&str; 13] = [
     "pause_circle_10.0N_xz40",
     "turn_x2",
     "turn_ym2",
-    "noise_ft0.2_seed1",
+    "circle_20.0N",
     "hold_still_3.0s",
     "let_go_at_kappa0.7",
 ];

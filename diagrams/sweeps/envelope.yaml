@@ -27,6 +27,8 @@ criteria:
     - {metric: force_rms, max: 1}
     - {metric: force_mean_diff, max: 1}
     - {metric: fh_err, max: 1}
+    # no takeover before anything is demonstrated (kappa risen during the approach)
+    - {metric: kappa_before_demo, max: 0.5}
   # the arm never at a torque, velocity or position limit (issue #9, class 7)
   posture:
     - {metric: limit_hits, max: 0}

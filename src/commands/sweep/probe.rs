@@ -30,9 +30,9 @@ pub trait Probe {
 }
 
 /// Every metric [`PaperProbe`] reports, in table order, with what it measures.
-pub const METRICS: [(&str, &str); 24] = [
+pub const METRICS: [(&str, &str); 25] = [
     ("t_demo", "s: start of the first demonstration (phase 1)"),
-    ("periods_to_kappa99", "first kappa >= 0.99 after the demonstration's start, in periods"),
+    ("periods_to_kappa99", "kappa rising through 0.99 after the demonstration's start, in periods"),
     ("omega_err_pct", "%: worst |Omega - 2 pi / period| from 5 periods on to the end of the first autonomous phase"),
     ("alone_s", "s: length of the judged autonomous window (let-go + 1 s to its end)"),
     ("path_mm", "mm RMS: autonomous tip path from the last two demonstrated periods' target"),
@@ -55,6 +55,7 @@ pub const METRICS: [(&str, &str); 24] = [
     ("contact_losses", "times contact was lost after the first contact, outside pauses"),
     ("limit_hits", "samples with a joint at its limit"),
     ("omega_final_err_pct", "%: |Omega - 2 pi / period| of the last pattern at the end"),
+    ("kappa_before_demo", "max kappa before the demonstration starts (a takeover with nothing learned)"),
 ];
 
 /// Samples per second the probe looks at (every 10th tick at 1 kHz, as the recording).
@@ -162,6 +163,10 @@ pub struct PaperProbe {
     t_drop: Option<f64>,
     t_8: Option<f64>,
     t_99: Option<f64>,
+    /// kappa was seen below 0.99 after the demonstration's start (t_99 is a rise through 0.99).
+    below_99: bool,
+    /// Largest kappa before the demonstration starts.
+    kappa_before_demo: f64,
     t_pause: Option<f64>,
     t_lost: Option<f64>,
     t_contact: Option<f64>,
@@ -232,6 +237,8 @@ impl PaperProbe {
             t_drop: None,
             t_8: None,
             t_99: None,
+            below_99: false,
+            kappa_before_demo: 0.0,
             t_pause: None,
             t_lost: None,
             t_contact: None,
@@ -306,8 +313,14 @@ impl PaperProbe {
         }
 
         // The first demonstration and the autonomous phase after it.
+        if self.t_demo.is_none() {
+            self.kappa_before_demo = self.kappa_before_demo.max(kappa);
+        }
         if let Some(t_demo) = self.t_demo {
-            if self.t_99.is_none() && kappa >= 0.99 {
+            // A rise through 0.99: a kappa already at 1 when the demonstration starts (risen
+            // during the approach, nothing learned) is not a takeover.
+            self.below_99 |= kappa < 0.99;
+            if self.t_99.is_none() && self.below_99 && kappa >= 0.99 {
                 self.t_99 = Some(t);
             }
             if t >= t_demo + 5.0 * self.period && self.seg_end.is_none() {
@@ -444,6 +457,7 @@ impl Probe for PaperProbe {
             Some(self.contact_losses as f64),
             Some(self.limit_hits as f64),
             Some(100.0 * (self.last_omega - w_last).abs() / w_last),
+            Some(self.kappa_before_demo),
         ];
         METRICS.iter().zip(values).map(|(&(name, _), value)| MetricValue { name, value }).collect()
     }

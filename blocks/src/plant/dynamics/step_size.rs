@@ -23,8 +23,11 @@
 use super::contact::Surface;
 use nalgebra::{Matrix3, Vector3};
 
-/// Largest `|s| h` allowed for the bound `|s|` of the fastest mode.
-pub const STIFF_BOUND: f64 = 2.5;
+/// Largest `|s| h` allowed for the bound `|s|` of the fastest mode: half RK4's stability
+/// limit, for accuracy (at 2.5, stable, the contact force after Experiment 1's re-contact came
+/// 38 mN off the 16-sub-step reference once the merged controller's path changed; at 1.25,
+/// 6.5 mN; `tests/integrator_accuracy.rs` bounds it at 20 mN).
+pub const STIFF_BOUND: f64 = 1.25;
 
 /// Fewest sub-steps of a tick in which the tip enters or leaves the surface: the
 /// penalty force has a kink at zero penetration, across which RK4's error is of
@@ -134,8 +137,12 @@ mod tests {
         let r = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7).into_inner();
         let turned = Mobility { tr_minv: 100.0, a: r * diag * r.transpose() };
         assert!((fastest_mode(&turned, 0.5, &s, Some(10.0)) - r10).abs() < 1e-9);
-        assert_eq!(substeps_for(r10, 1e-3, 1), 1);
-        assert_eq!(substeps_for(r40, 1e-3, 1), 2);
+        // |s| h <= STIFF_BOUND: the fewest sub-steps of 1 ms that keep it.
+        for r in [r10, r40] {
+            let n = substeps_for(r, 1e-3, 1);
+            assert!(r * 1e-3 / n as f64 <= STIFF_BOUND && (n == 1 || r * 1e-3 / (n - 1) as f64 > STIFF_BOUND));
+        }
+        assert!(substeps_for(r40, 1e-3, 1) > substeps_for(r10, 1e-3, 1));
         assert_eq!(substeps_for(r10, 1e-3, 4), 4);
         assert_eq!(substeps_for(f64::INFINITY, 1e-3, 1), MAX_SUBSTEPS);
         assert_eq!(substeps_for(f64::NAN, 1e-3, 1), MAX_SUBSTEPS);
