@@ -102,7 +102,8 @@ fn bench(c: &mut Criterion<ThreadCpu>) {
             black_box(obs.p.z)
         })
     });
-    assert_eq!(sim.last_substeps, 1);
+    // A 10 N press: 2 RK4 sub-steps at STIFF_BOUND = 1.25 (1 at RK4's stability limit, 2.5).
+    assert_eq!(sim.last_substeps, 2);
     g.finish();
 }
 
