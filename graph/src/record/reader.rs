@@ -122,14 +122,21 @@ fn parse_meta(fields: &BTreeMap<String, String>) -> Result<RecordMeta, String> {
     })
 }
 
+/// The bytes of the finished recording at `path` and its summary section.
+fn open(path: &Path) -> Result<(Vec<u8>, mcap::read::Summary), RecordError> {
+    let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
+    let summary = mcap::read::Summary::read(&bytes)
+        .map_err(|e| bad(super::error::mcap_detail(&e)))?
+        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    Ok((bytes, summary))
+}
+
 /// Reads every channel of the recording at `path`.
 pub fn read(path: &Path) -> Result<Recording, RecordError> {
     let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
     let mcap_err = |e: mcap::McapError| bad(super::error::mcap_detail(&e));
-    let summary = mcap::read::Summary::read(&bytes)
-        .map_err(mcap_err)?
-        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    let (bytes, summary) = open(path)?;
 
     let index = summary.metadata_indexes.iter().find(|m| m.name == META_NAME);
     let index = index.ok_or_else(|| bad(format!("no {META_NAME:?} metadata record")))?;
@@ -174,11 +181,8 @@ pub fn read(path: &Path) -> Result<Recording, RecordError> {
 /// `pa-graph.provenance`.
 pub fn read_metadata(path: &Path, name: &str) -> Result<Option<BTreeMap<String, String>>, RecordError> {
     let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
     let mcap_err = |e: mcap::McapError| bad(super::error::mcap_detail(&e));
-    let summary = mcap::read::Summary::read(&bytes)
-        .map_err(mcap_err)?
-        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    let (bytes, summary) = open(path)?;
     match summary.metadata_indexes.iter().find(|m| m.name == name) {
         Some(index) => Ok(Some(mcap::read::metadata(&bytes, index).map_err(mcap_err)?.metadata)),
         None => Ok(None),
@@ -189,11 +193,8 @@ pub fn read_metadata(path: &Path, name: &str) -> Result<Option<BTreeMap<String, 
 /// (e.g. the input files `pa-graph run` embeds for `run --from`).
 pub fn read_attachments(path: &Path, prefix: &str) -> Result<Vec<super::Attachment>, RecordError> {
     let bad = |reason: String| RecordError::Malformed { path: path.to_path_buf(), reason };
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Read { path: path.to_path_buf(), source })?;
     let mcap_err = |e: mcap::McapError| bad(super::error::mcap_detail(&e));
-    let summary = mcap::read::Summary::read(&bytes)
-        .map_err(mcap_err)?
-        .ok_or_else(|| bad("no summary section (was the recording finished?)".into()))?;
+    let (bytes, summary) = open(path)?;
     let mut out = Vec::new();
     for index in summary.attachment_indexes.iter().filter(|a| a.name.starts_with(prefix)) {
         let a = mcap::read::attachment(&bytes, index).map_err(mcap_err)?;
