@@ -88,7 +88,7 @@ blocks:
     inputs: {v: robot.v, F_c: fault.y, kappa: kappa.kappa}
   kappa:
     kind: automation_level
-    inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold, Omega: frequency.Omega, F_d: force.F_d}
+    inputs: {p_d: supervisor.p_ref, p: robot.p, F_h: observer.F_h, R: normal.R, pause: supervisor.hold, Omega: frequency.Omega, F_d: force.F_d, p_bar: frequency.p_bar}
 
   # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
   oscillators:

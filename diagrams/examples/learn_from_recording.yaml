@@ -44,7 +44,7 @@ blocks:
     inputs: {v: v.y, F_c: F_c.y, kappa: kappa.kappa}
   kappa:
     kind: automation_level
-    inputs: {p_d: p_ref.y, p: p.y, F_h: F_h.y, R: normal.R, pause: hold.y, Omega: frequency.Omega, F_d: force.F_d}
+    inputs: {p_d: p_ref.y, p: p.y, F_h: F_h.y, R: normal.R, pause: hold.y, Omega: frequency.Omega, F_d: force.F_d, p_bar: frequency.p_bar}
 
   # --- learning: oscillators, fundamental frequency, periodic DMP, force profile ---
   plane:                              # the tip in the estimated surface frame (as fig2.yaml)

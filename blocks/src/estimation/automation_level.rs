@@ -53,6 +53,23 @@
 //! every `omega_sample` into a ring of `period_max` (allocated at build); `lambda_3 = 0` (the
 //! default) is the printed form.
 //!
+//! # No rise without a pattern to learn (a deviation: `activity_gate`)
+//! ```text
+//! kappa_r = (kappa / f_r + f_min) b max_i p_bar_i   if b > 0, else as printed
+//! ```
+//! `p_bar_i` are eq. (9)'s own variance weights (`frequency_extractor.p_bar`: 0.5 at a standard
+//! deviation of 1 cm per axis over the last `N_v` samples, 1e-4 when still, about 1 for any
+//! pattern of 3-12 cm: a 3 cm circle has 2.1 cm per axis, 4.5 times `p0` in variance). The
+//! printed bracket is about 1 whenever the DMP tracks the tool and nobody pushes, which is also
+//! the case when the tool is held still: with the tool pressed still on the surface (a person
+//! holding it before demonstrating, or an approach that does not end) kappa rose to 1 with
+//! nothing to learn (hold_still_6.0s: 0.99 during its 6 s hold; every noise scenario: 1 before
+//! the demonstration began). Eq. (9) says which axes move; with none moving there is no pattern,
+//! and kappa neither rises nor falls on that account (a negative bracket, an error or a force,
+//! still lowers it as printed). The weights freeze with eq. (9)'s window (kappa >= 0.99, pause),
+//! so a takeover, a pause and a bump that dents kappa see the pattern's weights.
+//! `activity_gate = false` is the printed form.
+//!
 //! # The pressing force is the task (a deviation: `force_excess`)
 //! `|F_h'|` is the operator force with its normal part counted only outside `[0, F_d . n]`, the
 //! learned force `F_d` (eq. (13)) along the normal `n` (third row of `R`): a person pressing the
@@ -78,13 +95,14 @@
 //! | `pause` | in | `bool` | | no (hold `kappa`) |
 //! | `Omega` | in | `f64` | rad/s | no (fundamental frequency, eq. (9); its change per period) |
 //! | `F_d` | in | `vec3` | N | no (learned force on the environment, eq. (13)) |
+//! | `p_bar` | in | `vec3` | 1 | no (eq. (9)'s variance weights: is there a pattern) |
 //! | `kappa` | out | `f64` | 1 | automation level |
 //! | `kappa_r` | out | `f64` | 1/s | eq. (4) at the output's `kappa` and the previous tick's inputs (zero inputs before the first update) |
 //!
 //! # Parameters
 //! See [`AutomationLevelParams`]: `f_r = 1 s`, `f_min = 0.01 /s`,
 //! `lambda_1 = 0.02 m`, `lambda_2 = 8000 N^3` (Sec. III), `kappa0 = 0`; the deviations'
-//! `lambda_1_rel`, `lambda_3`, `force_excess`.
+//! `lambda_1_rel`, `lambda_3`, `force_excess`, `activity_gate`.
 
 use nalgebra::{Matrix3, Vector3};
 use pa_graph_engine::{
@@ -116,6 +134,8 @@ pub struct AutomationLevelConfig {
     pub omega_power: f64,
     /// The frequency term acts from kappa <= `rearm` (a hand-over to a person) until kappa = 1.
     pub rearm: f64,
+    /// A positive bracket is scaled by the largest of eq. (9)'s variance weights `p_bar`.
+    pub activity_gate: bool,
 }
 
 /// The relative change of `Omega` from one of its periods to the next: the means of `Omega` over
@@ -251,6 +271,22 @@ impl AutomationLevel {
         }
     }
 
+    /// The bracket `b` scaled by `activity` (the largest of eq. (9)'s variance weights, in
+    /// [0, 1]) where it is positive: no pattern, no rise; a negative `b` lowers kappa as printed.
+    /// `activity_gate = false`: `b`.
+    pub fn active(cfg: &AutomationLevelConfig, b: f64, activity: f64) -> f64 {
+        if cfg.activity_gate && b > 0.0 {
+            b * activity
+        } else {
+            b
+        }
+    }
+
+    /// The largest of eq. (9)'s variance weights, clamped to [0, 1] (0 if none is a number).
+    pub fn activity(p_bar: &Vector3<f64>) -> f64 {
+        p_bar.iter().fold(0.0f64, |m, &w| m.max(w)).clamp(0.0, 1.0)
+    }
+
     /// The RMS distance of the desired path `p_d` from its running mean (m): the pattern's
     /// size, `r` for a circle of radius `r` (exponential averages over `size_tau`).
     pub fn pattern_size(&self) -> f64 {
@@ -282,14 +318,17 @@ impl AutomationLevel {
     }
 
     /// Advances by `dt` (s) with the tracking error `p_tilde = p_d - p` (m), the
-    /// operator force `f_h` (N), the learned force `f_d` (N) and the task frame `r`, held over
-    /// the step; `kappa` is held while `pause`.
+    /// operator force `f_h` (N), the learned force `f_d` (N), the task frame `r` and the
+    /// pattern's `activity` ([`Self::activity`]), held over the step; `kappa` is held while
+    /// `pause`.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         p_tilde: &Vector3<f64>,
         f_h: &Vector3<f64>,
         f_d: &Vector3<f64>,
         r: &Matrix3<f64>,
+        activity: f64,
         pause: bool,
         dt: f64,
     ) {
@@ -301,6 +340,7 @@ impl AutomationLevel {
             f_h.norm()
         };
         let b = Self::bracket(&self.cfg, plane_error(r, p_tilde).norm(), f_h, self.lambda_1()); // eq. (4)
+        let b = Self::active(&self.cfg, b, activity);
         let a = if self.armed { Self::gated(&self.cfg, b, self.omega.rho()) } else { b };
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
@@ -372,6 +412,10 @@ params! {
         /// robot wipes alone) leaves it off: held there, the oscillators would learn the robot's
         /// own disturbed motion (tests/faults.rs' 30 N bump: Omega 2.08 -> 0.64 rad/s).
         rearm: f64 = 0.1, "1";
+        /// Eq. (4)'s bracket, where positive, is scaled by the largest of eq. (9)'s variance
+        /// weights (input `p_bar`): kappa does not rise while no axis moves, the tool held still
+        /// with nothing to learn (README: deviations). false: the printed form.
+        activity_gate: bool = true, "";
         /// Interval at which Omega is sampled for its change per period.
         omega_sample: f64 = 0.01, "s";
         /// Longest period the change of Omega is measured over (the ring's length).
@@ -391,6 +435,7 @@ const R: usize = 3;
 const PAUSE: usize = 4;
 const OMEGA: usize = 5;
 const F_D: usize = 6;
+const P_BAR: usize = 7;
 
 const KAPPA: usize = 0;
 const KAPPA_R: usize = 1;
@@ -413,6 +458,7 @@ impl BlockKind for AutomationLevelBlock {
             force_excess: p.force_excess,
             omega_power: check::positive("omega_power", p.omega_power)?,
             rearm: check::in_range("rearm", p.rearm, 0.0, 1.0)?,
+            activity_gate: p.activity_gate,
         };
         let kappa0 = check::in_range("kappa0", p.kappa0, 0.0, 1.0)?;
         let sample = check::positive("omega_sample", p.omega_sample)?;
@@ -432,6 +478,7 @@ impl Block for AutomationLevelBlock {
             InputPort::state("pause", PortType::Bool, "", "hold kappa"),
             InputPort::state("Omega", PortType::F64, "rad/s", "fundamental frequency (its change per period)"),
             InputPort::state("F_d", PortType::Vec3, "N", "learned force on the environment"),
+            InputPort::state("p_bar", PortType::Vec3, "1", "eq. (9)'s variance weights (is there a pattern)"),
         ]
     }
 
@@ -453,7 +500,8 @@ impl Block for AutomationLevelBlock {
             self.core.track_size(&u.vec3(P_D), tick.dt);
         }
         self.core.observe_omega(u.f64(OMEGA));
-        self.core.step(&p_tilde, &u.vec3(F_H), &u.vec3(F_D), &u.mat3(R), u.bool(PAUSE), tick.dt);
+        let activity = AutomationLevel::activity(&u.vec3(P_BAR));
+        self.core.step(&p_tilde, &u.vec3(F_H), &u.vec3(F_D), &u.mat3(R), activity, u.bool(PAUSE), tick.dt);
     }
 }
 
@@ -465,6 +513,8 @@ mod tests {
     use std::f64::consts::TAU;
 
     const DT: f64 = 0.001;
+    /// Eq. (9)'s weights of a pattern in the plane (two axes moving, the normal still).
+    const MOVING: Vector3<f64> = Vector3::new(1.0, 1.0, 4.54e-5);
 
     /// The printed eq. (4): absolute lambda_1, the whole |F_h|, no frequency term.
     fn printed() -> AutomationLevelParams {
@@ -473,6 +523,7 @@ mod tests {
             force_in_plane: false,
             lambda_3: 0.0,
             force_excess: false,
+            activity_gate: false,
             ..Default::default()
         }
     }
@@ -489,7 +540,7 @@ mod tests {
         let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
         let p = AutomationLevelParams { kappa0: 0.5, force_in_plane: true, ..Default::default() };
         let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
-        h.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0));
+        h.set_mat3("R", &table).set_vec3("F_h", Vector3::new(0.0, 0.0, 30.0)).set_vec3("p_bar", MOVING);
         let (r, w) = (0.015, TAU / 3.0);
         let mut t = 0.0;
         while t < 30.0 {
@@ -778,6 +829,58 @@ mod tests {
         for k in 0..500 {
             h.set_f64("Omega", ramp(k as f64 * DT)).tick();
         }
+        h.output();
+        assert!((h.f64("kappa") - analytic(1.0, -1.0, 1.0, 0.01, 0.5)).abs() < 1e-12);
+    }
+
+    /// Eq. (9)'s weights (from a `frequency_extractor` fed the tip) gate the rise: a tool held
+    /// still (0.2 mm of jitter), tracked perfectly and pushed by nobody, leaves kappa at 0
+    /// (printed: 1 after 4.6 s); a 3 cm or a 12 cm circle in the plane takes kappa to 1 at
+    /// most 0.8 s after the printed t* = ln(101) (the window's variance of a 3 cm circle passes
+    /// p0 after 0.55 s of it, a 12 cm one's after 0.14 s); a held tool does not lower a kappa already
+    /// risen, and an error still lowers kappa as printed.
+    #[test]
+    fn no_rise_without_a_pattern() {
+        use crate::learning::frequency_extractor::FrequencyExtractorBlock;
+        let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
+        // kappa after `secs` of tip `p(t)` (= p_d), from `kappa0`, gate on or off.
+        let run = |p: &dyn Fn(f64) -> Vector3<f64>, secs: f64, kappa0: f64, gate: bool| {
+            let mut fx = Harness::with_defaults::<FrequencyExtractorBlock>(DT);
+            fx.set_vec3("omega", Vector3::new(TAU / 3.0, TAU / 3.0, 1.0));
+            let params = AutomationLevelParams { kappa0, activity_gate: gate, ..printed() };
+            let mut h = Harness::with_params::<AutomationLevelBlock>(params, DT);
+            h.set_mat3("R", &table);
+            let mut first_one = None;
+            for k in 0..(secs / DT) as usize {
+                let x = p(k as f64 * DT);
+                let p_bar = fx.set_vec3("p", x).tick().vec3("p_bar");
+                h.set_vec3("p_d", x).set_vec3("p", x).set_vec3("p_bar", p_bar).tick();
+                if h.f64("kappa") >= 1.0 {
+                    first_one.get_or_insert(k as f64 * DT);
+                }
+            }
+            (h.f64("kappa"), first_one)
+        };
+        let jitter = |t: f64| Vector3::new(0.5 + 2e-4 * (37.0 * t).sin(), 2e-4 * (23.0 * t).cos(), 0.1);
+        let (still, _) = run(&jitter, 10.0, 0.0, true);
+        let (printed_still, _) = run(&jitter, 10.0, 0.0, false);
+        eprintln!("held still 10 s: kappa {still:.2e} (printed {printed_still})");
+        assert!(still < 1e-3, "held still: kappa {still}");
+        assert_eq!(printed_still, 1.0);
+        let (kept, _) = run(&jitter, 5.0, 0.6, true);
+        assert!((kept - 0.6).abs() < 1e-3, "held still from 0.6: {kept}");
+        let t_star = 101f64.ln();
+        for r in [0.03, 0.12] {
+            let circle = |t: f64| Vector3::new(0.5 + r * (TAU * t / 3.0).cos(), r * (TAU * t / 3.0).sin(), 0.1);
+            let (kappa, first_one) = run(&circle, 8.0, 0.0, true);
+            let first_one = first_one.unwrap_or(f64::INFINITY);
+            eprintln!("circle r = {r} m: kappa 1 at {first_one:.3} s (printed {t_star:.3} s)");
+            assert!(kappa == 1.0 && first_one < t_star + 0.8, "r = {r}: {first_one}");
+        }
+        // A negative bracket lowers kappa whatever the weights.
+        let p = AutomationLevelParams { kappa0: 1.0, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { activity_gate: true, ..p }, DT);
+        h.set_mat3("R", &table).set_vec3("p_d", Vector3::new(0.04, 0.0, 0.0)).run(500); // bracket -1
         h.output();
         assert!((h.f64("kappa") - analytic(1.0, -1.0, 1.0, 0.01, 0.5)).abs() < 1e-12);
     }

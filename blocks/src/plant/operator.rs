@@ -12,15 +12,17 @@
 //! - the tangential spring-damper (`K_h` = `hand_stiffness`, `D_h` = `hand_damping`) pulls the
 //!   tool along the intended motion, so the person's force falls when the robot does the motion
 //!   by itself;
-//! - `f_n` is the pressing force. The person feels `f = -F_c . n` (the normal contact force).
-//!   While not in contact (`f < contact_force`) the hand is a spring-damper in the normal
+//! - `f_n` is the pressing force. The person feels `f = -F_c . n` (the normal contact force),
+//!   and *notices* contact and its size on `f_feel`, `f` low-passed over `feel_tau` (0.1 s, a
+//!   person's sense of force integrates over tens of ms; below). While not in contact
+//!   (`f_feel < contact_force`) the hand is a spring-damper in the normal
 //!   direction too, aiming `F*/K_h` beyond the surface (`f_n = n . (K_h (x* - p) + D_h (v* - v))
 //!   + r F*`, `r` ramping from 0 to 1 with the motion), so the tool is brought down gently and
-//!   pressed with about `F*`. Once `f >= contact_force` the person regulates the felt force:
+//!   pressed with about `F*`. Once `f_feel >= contact_force` the person regulates the felt force:
 //!   `f_n = clamp(k_P e + I, 0, max_press)`, `I' = k_I e`, `e = F* - f` (PI with conditional
 //!   integration as anti-windup and `I` in `[0, max_press]`; the switch is bumpless). When the
 //!   robot presses by itself, `e < 0` drives `f_n` to zero. Contact is considered lost when
-//!   `f < contact_force / 4` (back to the spring);
+//!   `f_feel < contact_force / 4` (back to the spring). The regulation itself acts on the raw `f`;
 //! - `f_push` is the grab's push; `f_tremor` optional tremor, a first-order low-pass
 //!   (Ornstein-Uhlenbeck) Gaussian process per axis with stationary standard deviation
 //!   `tremor_std` and cut-off `tremor_hz`, from a seeded ChaCha8 generator.
@@ -34,8 +36,19 @@
 //! - `approach`: move the target from the tip's position to the start point of the next
 //!   `demonstrate` step's pattern along a straight minimum-jerk path (peak speed `speed`,
 //!   default 0.05), then press. Ends when the move is done, the hand is in contact and the felt
-//!   force is within `max(0.5, 5% force)` of `force` (default: the next demonstrate's `force`)
-//!   for 0.2 s, or after `duration` (default 10).
+//!   force `f_feel` has been near `force` (default: the next demonstrate's `force`) for 0.2 s,
+//!   or after `duration` (default 10). "Near" has hysteresis: the 0.2 s start once `f_feel` is
+//!   within `tol = max(0.5, 5% force)` of `force` and restart only if it leaves `2 tol`.
+//!
+//! # Why the person feels a filtered force
+//! On the raw `f` the approach never ended under sensor noise or tremor (it ran to its 10 s
+//! limit, the tool pressed still meanwhile): with `ft.noise_std` 0.5 N the raw felt force was
+//! within 0.5 N of 10 N only 68 % of the ticks (so never for 200 in a row), with 1 N of tremor
+//! 39 % (the tremor moves the true contact force by 0.95 N RMS); with 0.2 N of noise 97 %, and
+//! the approach ended by chance at 8.6 s instead of 3.7 s. Low-passed over 0.1 s the noise is
+//! 0.04 N RMS and the tremor 0.41 N (`tests.rs`: the approach ends within 0.3 s of the
+//! noise-free one). The same filter decides contact (the raw force with 0.5 N of noise crossed
+//! `contact_force` in the air).
 //! - `demonstrate`: `pattern` (`circle`, `figure8`, `ellipse`), `size` (radius, or `[a, b]`
 //!   half-axes), `period`, the centre as `offset: [u, w]` (in-plane, from the surface `point`
 //!   along `e1`, `e2`; default `[0, 0]`) or `center: [x, y, z]` (base frame, projected on the
@@ -110,6 +123,7 @@
 //! | `contact_force` | 1 | N | felt force at which the person starts regulating |
 //! | `tremor_std` | 0 | N | tremor standard deviation per axis (0: none) |
 //! | `tremor_hz` | 8 | Hz | tremor cut-off frequency |
+//! | `feel_tau` | 0.1 | s | time constant of the felt force `f_feel` (contact, the approach's end) |
 //! | `seed` | 0 | 1 | tremor generator seed |
 //! | `script` | [] | | the steps (above) |
 
@@ -149,6 +163,8 @@ pub struct Hand {
     pub d_rot: f64,
     /// Largest torque of the hand's tilt spring (N m).
     pub max_rot_torque: f64,
+    /// Time constant of the felt force the person notices contact on (s).
+    pub feel_tau: f64,
 }
 
 /// What the person senses in one tick.
@@ -198,6 +214,10 @@ struct State {
     integ: f64,
     kappa_time: f64,
     settle_time: f64,
+    /// The approach's force has entered its tolerance (the settle time runs until it leaves twice it).
+    settling: bool,
+    /// The felt normal force low-passed over `feel_tau` (N).
+    f_feel: f64,
 }
 
 struct Intent {
@@ -270,6 +290,8 @@ impl Operator {
             integ: 0.0,
             kappa_time: 0.0,
             settle_time: 0.0,
+            settling: false,
+            f_feel: 0.0,
         };
         let tremor_a = (-std::f64::consts::TAU * tremor_hz * dt).exp();
         Self { hand, steps, st, started: false, gauss, tremor, tremor_std, tremor_a }
@@ -288,7 +310,8 @@ impl Operator {
     /// The state at the start of step `idx` at time `t0` with the tip at `p0`.
     fn begin(&self, prev: &State, idx: usize, t0: f64, p0: Vector3<f64>, s: &Senses) -> State {
         let frame = PlaneFrame::new(&s.normal, &s.point);
-        let mut st = State { step: idx, t0, p0, kappa_time: 0.0, settle_time: 0.0, t_move: 0.0, ..*prev };
+        let mut st =
+            State { step: idx, t0, p0, kappa_time: 0.0, settle_time: 0.0, settling: false, t_move: 0.0, ..*prev };
         match self.steps.get(idx) {
             Some(Step::Approach { demo, speed, .. }) => {
                 if let Some(Step::Demonstrate(d)) = self.steps.get(*demo) {
@@ -422,12 +445,14 @@ impl Operator {
         self.started = true;
         let ev = self.eval(&st, t, s);
         let h = self.hand;
+        // The felt force the person notices contact on (exact first-order step over dt).
+        st.f_feel += (ev.f_felt - st.f_feel) * (1.0 - (-dt / h.feel_tau).exp());
         if ev.hands_on {
             let e = ev.f_target - ev.f_felt;
-            if !st.engaged && ev.f_felt >= h.contact_force {
+            if !st.engaged && st.f_feel >= h.contact_force {
                 st.engaged = true;
                 st.integ = (ev.f_n_spring - h.kp * e).clamp(0.0, h.max_press);
-            } else if st.engaged && ev.f_felt < 0.25 * h.contact_force {
+            } else if st.engaged && st.f_feel < 0.25 * h.contact_force {
                 st.engaged = false;
                 st.integ = 0.0;
             } else if st.engaged {
@@ -442,7 +467,11 @@ impl Operator {
             None => false,
             Some(Step::Approach { force, duration, .. }) => {
                 let tol = (0.05 * force).max(0.5);
-                if tau_next - dt >= st.t_move && st.engaged && (ev.f_felt - force).abs() <= tol {
+                let off = (st.f_feel - force).abs();
+                st.settling = tau_next - dt >= st.t_move
+                    && st.engaged
+                    && (off <= tol || (st.settling && off <= 2.0 * tol));
+                if st.settling {
                     st.settle_time += dt;
                 } else {
                     st.settle_time = 0.0;
@@ -507,6 +536,9 @@ params! {
         tremor_hz: f64 = 8.0, "Hz";
         /// Seed of the tremor generator.
         seed: u64 = 0, "1";
+        /// Time constant of the felt force on which the person notices contact and judges the
+        /// approach's force (a raw force under sensor noise or tremor never held still enough).
+        feel_tau: f64 = 0.1, "s";
         /// The steps, each `{do: approach|demonstrate|let_go|grab|pause|resume, ...}` (grammar
         /// below, printed by `pa-graph blocks operator`).
         ///
@@ -546,6 +578,7 @@ impl BlockKind for OperatorBlock {
             k_rot: check::non_negative("hand_rot_stiffness", p.hand_rot_stiffness)?,
             d_rot: check::non_negative("hand_rot_damping", p.hand_rot_damping)?,
             max_rot_torque: check::positive("hand_rot_max_torque", p.hand_rot_max_torque)?,
+            feel_tau: check::positive("feel_tau", p.feel_tau)?,
         };
         check::non_negative("tremor_std", p.tremor_std)?;
         check::positive("tremor_hz", p.tremor_hz)?;

@@ -426,3 +426,58 @@ fn a_bad_script_in_a_diagram_names_the_step_and_field() {
     eprintln!("{msg}");
     assert!(msg.contains("script[0].pattern") && msg.contains("cirle"), "{msg}");
 }
+
+/// Start of the first `demonstrate` (s) on the point mass, the sensed force carrying white
+/// Gaussian noise of `noise_std` per axis (the F/T sensor's model), `tremor_std` of tremor, the
+/// person feeling over `feel_tau`; `None` if the approach never ended within 12 s.
+fn approach_end(noise_std: f64, tremor_std: f64, seed: u64, feel_tau: f64) -> Option<f64> {
+    let mut p = params(
+        "  - do: approach\n  - {do: demonstrate, pattern: circle, size: 0.08, period: 3, force: 10, max_duration: 5}\n",
+    );
+    p.tremor_std = tremor_std;
+    p.seed = seed;
+    p.feel_tau = feel_tau;
+    let mass = 3.0;
+    let mut h = Harness::with_params::<OperatorBlock>(p, DT);
+    let mut gauss = Gaussian::new(seed + 100);
+    let (mut pos, mut v) = (Vector3::new(0.12, 0.03, 0.04), Vector3::zeros());
+    h.set_vec3("normal", TABLE.n()).set_vec3("point", Vector3::zeros());
+    for k in 0..12_000 {
+        let f_c = TABLE.force(&pos, &v) + gauss.vec3() * noise_std;
+        h.set_vec3("p", pos).set_vec3("v", v).set_vec3("F_c", f_c).tick();
+        if h.f64("phase") == 1.0 {
+            return Some(k as f64 * DT);
+        }
+        let f_h = h.vec3("F_h");
+        for _ in 0..SUB {
+            let a = (f_h + TABLE.force(&pos, &v)) / mass;
+            v += a * (DT / SUB as f64);
+            pos += v * (DT / SUB as f64);
+        }
+    }
+    None
+}
+
+/// The person notices contact and judges the approach's force on the felt force low-passed
+/// over `feel_tau`: with 0.5 N of sensor noise per axis or 1 N of tremor (any seed) the
+/// approach ends within 0.3 s of the noise-free one. On the raw force (`feel_tau` one
+/// hundredth of a tick) 0.5 N of noise keeps it from ending (within 0.5 N of 10 N only 68 % of
+/// the ticks, never 0.2 s in a row).
+#[test]
+fn the_approach_ends_under_sensor_noise_and_tremor() {
+    let tau = OperatorParams::default().feel_tau;
+    let clean = approach_end(0.0, 0.0, 1, tau).expect("noise-free approach");
+    eprintln!("approach ends at {clean:.3} s without noise");
+    assert!(clean < 5.0, "{clean}");
+    for seed in 1..=4 {
+        for (noise, tremor) in [(0.5, 0.0), (0.0, 1.0), (0.5, 1.0)] {
+            let t = approach_end(noise, tremor, seed, tau);
+            eprintln!("noise {noise} N, tremor {tremor} N, seed {seed}: approach ends at {t:?} s");
+            let t = t.unwrap_or(f64::INFINITY);
+            assert!((t - clean).abs() < 0.3, "noise {noise}, tremor {tremor}, seed {seed}: {t} vs {clean}");
+        }
+    }
+    let raw = approach_end(0.5, 0.0, 1, 1e-5);
+    eprintln!("raw force, 0.5 N of noise: approach ends at {raw:?} s");
+    assert!(raw.is_none_or(|t| t > 9.9), "{raw:?}");
+}
