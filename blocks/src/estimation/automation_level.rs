@@ -879,7 +879,8 @@ mod tests {
         }
         // A negative bracket lowers kappa whatever the weights.
         let p = AutomationLevelParams { kappa0: 1.0, ..printed() };
-        let mut h = Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { activity_gate: true, ..p }, DT);
+        let mut h =
+            Harness::with_params::<AutomationLevelBlock>(AutomationLevelParams { activity_gate: true, ..p }, DT);
         h.set_mat3("R", &table).set_vec3("p_d", Vector3::new(0.04, 0.0, 0.0)).run(500); // bracket -1
         h.output();
         assert!((h.f64("kappa") - analytic(1.0, -1.0, 1.0, 0.01, 0.5)).abs() < 1e-12);

@@ -468,9 +468,8 @@ impl Operator {
             Some(Step::Approach { force, duration, .. }) => {
                 let tol = (0.05 * force).max(0.5);
                 let off = (st.f_feel - force).abs();
-                st.settling = tau_next - dt >= st.t_move
-                    && st.engaged
-                    && (off <= tol || (st.settling && off <= 2.0 * tol));
+                st.settling =
+                    tau_next - dt >= st.t_move && st.engaged && (off <= tol || (st.settling && off <= 2.0 * tol));
                 if st.settling {
                     st.settle_time += dt;
                 } else {
