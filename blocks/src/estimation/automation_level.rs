@@ -836,8 +836,9 @@ mod tests {
     /// Eq. (9)'s weights (from a `frequency_extractor` fed the tip) gate the rise: a tool held
     /// still (0.2 mm of jitter), tracked perfectly and pushed by nobody, leaves kappa at 0
     /// (printed: 1 after 4.6 s); a 3 cm or a 12 cm circle in the plane takes kappa to 1 at
-    /// most 0.8 s after the printed t* = ln(101) (the window's variance of a 3 cm circle passes
-    /// p0 after 0.55 s of it, a 12 cm one's after 0.14 s); a held tool does not lower a kappa already
+    /// most 0.8 s after the printed t* = ln(101) (measured 0.77 s and 0.14 s: the window's
+    /// variance of a 3 cm circle passes p0 after about 0.55 s of it, a 12 cm one's after 0.14 s;
+    /// in the closed loop the blend into the pattern fills the window first); a held tool does not lower a kappa already
     /// risen, and an error still lowers kappa as printed.
     #[test]
     fn no_rise_without_a_pattern() {
