@@ -165,10 +165,11 @@ fn envelope_ci_subset_passes() {
     assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
 }
 
-/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet, and
-/// `noise`/`noise_pause` none since `kappa_before_demo`: with F/T noise or tremor kappa reaches 1
-/// during the approach, before anything is demonstrated; README, "Sweeps").
-const CI_SUBSET: [&str; 13] = [
+/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet;
+/// README, "Sweeps"). The noise ones: F/T noise and tremor together, and F/T noise through the
+/// pause (they failed `kappa_before_demo` until the person felt a low-passed force and eq. (4)
+/// rose only with a pattern).
+const CI_SUBSET: [&str; 15] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -182,4 +183,6 @@ const CI_SUBSET: [&str; 13] = [
     "circle_20.0N",
     "hold_still_3.0s",
     "let_go_at_kappa0.7",
+    "noise_both_seed4",
+    "noise_pause_ft0.5_seed2",
 ];
