@@ -104,8 +104,10 @@ groups:
       # (tests/reach.rs searches them with the joint limits; main: joint 6 at -120 deg, 79 limit
       # hits, Omega 75 %). 0.67 m is the farthest centre (1 cm steps) where every point of the
       # ellipse has a posture within the limits; there the elbow is 0.12 rad from straight and the
-      # arm heavy along x (the person pushes 8.6 N RMS to guide it, 4.2 N at x = 0.55), and the
-      # demonstration is learned slowly: still failing (README: what still fails).
+      # arm heavy along x (the person pushes 8.6 N RMS to guide it, 4.2 N at x = 0.55, up to 25 N
+      # at the far end). Its kappa dips during the final hold, which moved the DMP's anchor by 5 mm
+      # while the oscillators' phases stood still at kappa = 1 (path 6.1 mm; README: deviations,
+      # the phases run on at kappa = 1).
       - {where: table_far, P: ellipse, S: "[0.10, 0.05]", T: 3.0, n: "[0, 0, -1]", pt: "[0.67, 0.10, 0.25]"}
     set:
       - "surface.normal={n}"
