@@ -165,10 +165,10 @@ fn envelope_ci_subset_passes() {
     assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
 }
 
-/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet, and
-/// `noise`/`noise_pause` none since `kappa_before_demo`: with F/T noise or tremor kappa reaches 1
-/// during the approach, before anything is demonstrated; README, "Sweeps").
-const CI_SUBSET: [&str; 13] = [
+/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet;
+/// `noise_ft0.5_seed1` checks that kappa stays low during the approach with F/T noise, which it
+/// did not while the DMP's anchor followed the tool: README, "Sweeps").
+const CI_SUBSET: [&str; 14] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -182,4 +182,5 @@ const CI_SUBSET: [&str; 13] = [
     "circle_20.0N",
     "hold_still_3.0s",
     "let_go_at_kappa0.7",
+    "noise_ft0.5_seed1",
 ];

@@ -51,6 +51,30 @@
 //! 35 % -> 16 % (both with eq. (4) seeing the in-plane force). `omega_ref = 0` is the
 //! printed, per-tick form.
 //!
+//! # The anchor held (a deviation: the printed eqs. (10), (15) take `g` as it comes)
+//! Eq. (15) learns a kernel relative to the anchor `g` of its learning instant and eq. (10)
+//! reproduces it relative to `g` now, so while learning `p_d(t) ~ p(t - T) + g(t) - g(t - T)`:
+//! every move of `g` goes straight into `p_d`. Fed the oscillators' DC terms
+//! (`diagrams/fig2.yaml`: `centre.alpha0`), `g` moves whenever they are off their lock:
+//! - after a grab the new pattern unlocks them and `g` swung by up to 4 cm for 1.5 periods
+//!   (`wipe.yaml`: `g_x` 512-569 mm). With the exact new `Omega` fed to the DMP from the grab
+//!   on, it tracked the figure-8 2.5 periods after the grab (kappa 0.99 after 3.98 periods); with
+//!   `g` fixed, 1.5 periods after it (3.05; the 5 grabs of the envelope: 3.6-4.2 -> 2.7-3.5);
+//! - with the tool still or slow (the approach with F/T noise, a person holding still) the DC
+//!   terms follow `p`, `p_d` follows `g`, eq. (4)'s tracking error vanished without any pattern
+//!   learned, and kappa reached 1 before the demonstration (the sweep's noise scenarios).
+//!
+//! With `latch_g` (the default) `g` is the input's value at the first step out of `hold` and is
+//! then held: the weights carry where the pattern is, and only a learned pattern brings `p_d`
+//! onto `p`. `latch_g = false` is the printed form.
+//!
+//! # The RLS is not what is slow after a grab (measured)
+//! Eq. (13) runs at `kappa = 1` too (only the error (14) is gated), so `P_j` stays at its
+//! periodic steady state however long the task ran alone: just before a kernel's visit
+//! `P_j` = 0.25 / 0.17 / 0.13 / 0.08 at 2 / 3 / 4 / 6 s periods (the memory in periods below), and
+//! the visits before weigh 6-7 % of its information after the visit: each visit refits a kernel,
+//! one period refits the DMP. A covariance reset at a grab would change nothing.
+//!
 //! # Behaviour worth knowing (measured, 1 kHz, printed per-tick `lambda`)
 //! - `lambda` applies per RLS update, i.e. per tick: 0.999 at 1 kHz is a memory of
 //!   about 1 s. For periods above ~3 s a kernel is fitted almost only from its
@@ -71,7 +95,7 @@
 //! |---|---|---|---|---|
 //! | `Omega` | in | f64 | rad/s | fundamental frequency (from `frequency_extractor`) |
 //! | `p` | in | vec3 | m | demonstrated position |
-//! | `g` | in | vec3 | m | anchor (from `afo_bank.alpha0`) |
+//! | `g` | in | vec3 | m | anchor (from `afo_bank.alpha0`; with `latch_g` its first value out of `hold`) |
 //! | `kappa` | in | f64 | 1 | automation level; learning weighted by `1 - kappa` |
 //! | `hold` | in | bool | | freeze phase, state and weights |
 //! | `p_d` | out | vec3 | m | DMP position |
@@ -91,6 +115,7 @@
 //! | `filter_window` | 0.2 | s | Savitzky-Golay window |
 //! | `omega_min` | 0.1 | rad/s | slowest `Omega` that is learned from |
 //! | `max_step` | 0.001 | s | longest integration sub-step |
+//! | `latch_g` | true | | the anchor `g` held from the first step out of `hold` (above) |
 
 use super::basis::{CachedBasis, KernelRls, PeriodicBasis};
 use super::savgol::SavitzkyGolay;
@@ -125,6 +150,8 @@ pub struct DmpConfig {
     pub max_step: f64,
     /// Frequency at which `lambda` is the forgetting per tick, rad/s (0: per tick at any `Omega`).
     pub omega_ref: f64,
+    /// The anchor `g` is the input's value at the first step out of `hold`, then held.
+    pub latch_g: bool,
 }
 
 /// The DMP state integrated by eqs. (10)-(11): `[Phi, z (3), p_d (3)]`.
@@ -152,6 +179,8 @@ pub struct PeriodicDmp {
     /// Consecutive samples in the ring since the last reset (saturates at the length).
     valid: usize,
     initialised: bool,
+    /// The latched anchor (with `latch_g`, from the first step out of `hold`).
+    anchor: Option<[f64; 3]>,
 }
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
@@ -188,6 +217,7 @@ impl PeriodicDmp {
             head: 0,
             valid: 0,
             initialised: false,
+            anchor: None,
             cfg,
         })
     }
@@ -208,8 +238,9 @@ impl PeriodicDmp {
             return;
         }
         let omega = if omega > 0.0 && omega.is_finite() { omega } else { 0.0 };
-        self.learn(omega, p, g, kappa);
-        self.integrate(dt, omega, g);
+        let g = if self.cfg.latch_g { *self.anchor.get_or_insert([g[0], g[1], g[2]]) } else { [g[0], g[1], g[2]] };
+        self.learn(omega, p, &g, kappa);
+        self.integrate(dt, omega, &g);
         self.omega = omega;
     }
 
@@ -346,6 +377,9 @@ params! {
         /// `lambda^(Omega / omega_ref)` per tick at any other: a memory of a fixed fraction of
         /// a period (a third at 0.999 and 1 kHz), not of a fixed time. 0: per tick (printed form).
         omega_ref: f64 = TAU / 3.0, "rad/s";
+        /// The anchor `g` of eqs. (10), (15) is the input's value at the first step out of
+        /// `hold` and is then held (module docs); false: the input at every tick.
+        latch_g: bool = true, "";
     }
 }
 
@@ -398,6 +432,7 @@ impl BlockKind for PeriodicDmpBlock {
             omega_min: p.omega_min,
             max_step: p.max_step,
             omega_ref: check::non_negative("omega_ref", p.omega_ref)?,
+            latch_g: p.latch_g,
         };
         let core = PeriodicDmp::new(cfg).ok_or_else(|| ParamError::new("filter_window", "filter design failed"))?;
         Ok(Self { core })
@@ -541,6 +576,38 @@ mod tests {
         let rms = (sum / n as f64).sqrt();
         eprintln!("DMP relearned 0.15 m circle: RMS {:.3} mm", rms * 1e3);
         assert!(rms < 1.5e-3, "relearned RMS {rms}");
+    }
+
+    /// RMS of |p_d - circle| over 3 periods at kappa = 1 after 5 learned ones, while the anchor
+    /// input moves 5 cm along x from the end of the training on.
+    fn reproduction_with_a_moving_anchor(latch_g: bool) -> f64 {
+        let p = PeriodicDmpParams { latch_g, ..Default::default() };
+        let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
+        let period = TAU / W;
+        run(&mut c, 0.0, 5.0 * period, W, circle, 0.0, false);
+        let moved = [G[0] + 0.05, G[1], G[2]];
+        let (mut sum, mut n) = (0.0, 0);
+        let mut k = (5.0 * period / DT).round() as u64;
+        while (k as f64) * DT < 8.0 * period {
+            let t = k as f64 * DT;
+            c.step(DT, W, circle(t).as_slice(), &moved, 1.0, false);
+            if t > 6.0 * period {
+                sum += (Vector3::from(c.p_d()) - circle(t + DT)).norm_squared();
+                n += 1;
+            }
+            k += 1;
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn the_latched_anchor_ignores_later_moves_of_g() {
+        let held = reproduction_with_a_moving_anchor(true);
+        let printed = reproduction_with_a_moving_anchor(false);
+        eprintln!("DMP with g moved by 5 cm: RMS {:.2} mm latched, {:.2} mm printed", held * 1e3, printed * 1e3);
+        assert!(held < 1.5e-3, "latched anchor: RMS {held}");
+        // The printed form shifts the learned circle with the anchor.
+        assert!((printed - 0.05).abs() < 0.01, "printed anchor: RMS {printed}");
     }
 
     #[test]
