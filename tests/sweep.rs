@@ -168,7 +168,7 @@ fn envelope_ci_subset_passes() {
 /// Names of the CI subset: one or two per class that passes (the `grab` class has none yet;
 /// README, "Sweeps"). The noise ones: F/T noise and tremor together, and F/T noise through the
 /// pause (they failed `kappa_before_demo` until the person felt a low-passed force and eq. (4)
-/// rose only with a pattern).
+/// rose only with a pattern and the DMP's anchor stopped following the still tool).
 const CI_SUBSET: [&str; 15] = [
     "rotating_surface",
     "tilt_x_30",
