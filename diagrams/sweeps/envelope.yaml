@@ -106,8 +106,8 @@ groups:
       # ellipse has a posture within the limits; there the elbow is 0.12 rad from straight and the
       # arm heavy along x (the person pushes 8.6 N RMS to guide it, 4.2 N at x = 0.55, up to 25 N
       # at the far end). Its kappa dips during the final hold, which moved the DMP's anchor by 5 mm
-      # while the oscillators' phases stood still at kappa = 1 (path 6.1 mm; README: deviations,
-      # the phases run on at kappa = 1).
+      # while the oscillators' phases stood still at kappa = 1 (path 6.1 mm); the DMP's anchor
+      # held fixes it (README: deviations, periodic_dmp.latch_g).
       - {where: table_far, P: ellipse, S: "[0.10, 0.05]", T: 3.0, n: "[0, 0, -1]", pt: "[0.67, 0.10, 0.25]"}
     set:
       - "surface.normal={n}"

@@ -21,19 +21,8 @@
 //! reached 0.17, the DMP ran ahead of the person, the tracking error grew and `kappa` fell
 //! back to 0, again and again. So here the gate weights the adaptation (the coupling in
 //! (5), and (6)-(8)), which is what the paper says it is for ("to smoothly stop the
-//! learning"); the phase keeps running at `omega`. At `kappa = 1` the learned state
-//! (`omega_i`, the amplitudes, the DC terms) is frozen bit for bit, and the phases run on at
-//! the frozen `omega_i` (the limit `g -> 0` of the form above); only `hold` freezes the whole
-//! state, phases included (a pause: the motion stops too).
-//!
-//! **Why the phases run at `kappa = 1`** (the printed form, and this block before, froze them):
-//! when `kappa` drops again (the person corrects the robot, a grab) the adaptation resumes
-//! with `e = p - p_hat` computed from a phase that stood still while the robot moved on. After
-//! 0.6 s at `kappa = 1` the phase was 1.3 rad stale and `e` the size of the pattern, so even at
-//! `g = 0.15` the DC term of eq. (7) took a 5 mm step in 0.5 s: on the far table
-//! (`table_far_ellipse`, the person pulling 25 N during the final hold, `kappa` 1 -> 0.84 -> 1)
-//! the DMP's anchor `g` jumped by 5 mm and the robot wiped 5 mm beside the demonstrated path
-//! (path 6.1 mm, bound 5; README: deviations).
+//! learning"); the phase keeps running at `omega`. At `kappa = 1` (and while `hold`) the
+//! whole state is frozen, bit for bit, as with the printed form.
 //!
 //! # Details the paper leaves open
 //! - `beta_i0` multiplies `sin(0) = 0`: it is kept at 0 (it would otherwise integrate
@@ -71,9 +60,8 @@
 //! - Integration: classical Runge-Kutta 4 over each tick, with `p` held over the
 //!   tick, in sub-steps no longer than `max_step` (1 ms by default, so one sub-step
 //!   at 1 kHz).
-//! - With `hold` true the state is not touched at all: bit-identical; with `kappa = 1`
-//!   (`g = 0`) only the phases move, `phi_i += omega_i dt`. `kappa` is clamped to [0, 1]. A
-//!   non-finite `p` is ignored.
+//! - With `kappa = 1` (`g = 0`) or `hold` true the state is not touched at all:
+//!   bit-identical. `kappa` is clamped to [0, 1]. A non-finite `p` is ignored.
 //!
 //! # Ports (inputs all read in the update phase)
 //! | port | dir | type | unit | |
@@ -210,11 +198,7 @@ impl AfoBank {
             self.initialised = true;
         }
         let g = 1.0 - kappa.clamp(0.0, 1.0);
-        if hold || dt.is_nan() || dt <= 0.0 {
-            return;
-        }
-        if g == 0.0 {
-            self.run_phases(dt);
+        if hold || g == 0.0 || dt.is_nan() || dt <= 0.0 {
             return;
         }
         let n_sub = (dt / self.cfg.max_step).ceil().max(1.0) as usize;
@@ -223,15 +207,6 @@ impl AfoBank {
             for _ in 0..n_sub {
                 self.rk4(axis, *pi, g, h);
             }
-        }
-    }
-
-    /// At `kappa = 1`: nothing is learned (eqs. (5)-(8) with `g = 0`), the phases run on at
-    /// their frozen `omega_i` (eq. (5)'s `dphi/dt = omega`, exact), so that when `kappa` drops
-    /// the oscillators are still in phase with the motion (module docs).
-    fn run_phases(&mut self, dt: f64) {
-        for x in self.x.iter_mut() {
-            x[PHI] = (x[PHI] + x[OMEGA] * dt).rem_euclid(TAU);
         }
     }
 
@@ -442,13 +417,8 @@ mod tests {
         assert!(err < 2e-3, "|p - p_hat| = {err}");
     }
 
-    /// `phi` advanced `n` ticks of `dt` at `omega`, wrapped as `run_phases` wraps it.
-    fn advanced(phi: f64, omega: f64, dt: f64, n: usize) -> f64 {
-        (0..n).fold(phi, |p, _| (p + omega * dt).rem_euclid(TAU))
-    }
-
     #[test]
-    fn kappa_one_freezes_the_learning_the_phases_run_on_and_learning_resumes() {
+    fn kappa_one_freezes_bit_for_bit_and_learning_resumes() {
         let mut c = default_core();
         let dt = 0.001;
         for k in 0..10_000 {
@@ -458,81 +428,36 @@ mod tests {
         for k in 10_000..15_000 {
             c.step(dt, (signal(k as f64 * dt) * 1.5).as_slice(), 1.0, false);
         }
-        for i in 0..3 {
-            // omega, the amplitudes and the DC term bit for bit; the phase ran 5 s at omega.
-            assert_eq!(c.state(i)[1..], frozen.state(i)[1..]);
-            assert_eq!(c.phi(i), advanced(frozen.phi(i), frozen.omega(i), dt, 5000));
-            let turns = frozen.phi(i) + 5.0 * frozen.omega(i) - c.phi(i);
-            assert!((turns / TAU - (turns / TAU).round()).abs() < 1e-9, "axis {i}: {turns}");
-        }
-        // kappa above 1 is clamped: the same.
-        let before = c.clone();
+        assert_eq!(c, frozen);
+        // kappa above 1 is clamped: frozen too.
         c.step(dt, signal(0.3).as_slice(), 1.7, false);
-        assert_eq!(c.state(0)[1..], before.state(0)[1..]);
-        assert_eq!(c.phi(0), advanced(before.phi(0), before.omega(0), dt, 1));
-        // hold freezes everything, the phases too, whatever kappa.
-        let before = c.clone();
+        assert_eq!(c, frozen);
+        // hold freezes whatever kappa.
         for k in 0..1000 {
             c.step(dt, signal(k as f64 * dt).as_slice(), 0.0, true);
-            c.step(dt, signal(k as f64 * dt).as_slice(), 1.0, true);
         }
-        assert_eq!(c, before);
+        assert_eq!(c, frozen);
         // Learning resumes as soon as kappa drops.
         c.step(dt, signal(15.0).as_slice(), 0.5, false);
-        assert_ne!(c.state(0)[1..], frozen.state(0)[1..]);
-        assert_ne!(c.state(1)[1..], frozen.state(1)[1..]);
-    }
-
-    /// A spell at `kappa = 1` while the motion goes on, then `kappa` dips (the person corrects
-    /// the robot): the oscillators are still in phase, so the dip does not move what they
-    /// learned. With the phases frozen at `kappa = 1` (the printed form) the 1.3 s spell left
-    /// them 1.3 omega rad stale, `e` the pattern's size, and the DC term (the DMP's anchor)
-    /// stepped by millimetres in the dip.
-    #[test]
-    fn a_dip_of_kappa_after_a_spell_at_one_does_not_move_the_dc_terms() {
-        let mut c = default_core();
-        let dt = 0.001;
-        let mut k = 0usize;
-        let mut run = |c: &mut AfoBank, kappa: f64, seconds: f64| {
-            for _ in 0..(seconds / dt).round() as usize {
-                c.step(dt, signal(k as f64 * dt).as_slice(), kappa, false);
-                k += 1;
-            }
-        };
-        run(&mut c, 0.0, 90.0);
-        let learned = c.clone();
-        run(&mut c, 1.0, 1.3);
-        run(&mut c, 0.85, 0.5);
-        for i in 0..2 {
-            let moved = (c.alpha(i, 0) - learned.alpha(i, 0)).abs();
-            let omega = (c.omega(i) - learned.omega(i)).abs() / learned.omega(i);
-            eprintln!("axis {i}: DC term moved {:.3} mm, omega {:.3} %", moved * 1e3, omega * 1e2);
-            assert!(moved < 0.5e-3, "axis {i}: DC term moved {:.3} mm", moved * 1e3);
-            assert!(omega < 0.01, "axis {i}: omega moved {:.3} %", omega * 1e2);
-        }
+        assert_ne!(c.state(0), frozen.state(0));
+        assert_ne!(c.state(1), frozen.state(1));
     }
 
     #[test]
-    fn kappa_one_freezes_the_learned_outputs() {
+    fn kappa_one_freezes_the_block_outputs() {
         let mut h = Harness::with_defaults::<AfoBankBlock>(0.001);
         for _ in 0..5000 {
             let t = h.time();
             h.set_vec3("p", signal(t)).tick();
         }
         h.set_f64("kappa", 1.0).tick();
-        let learned =
-            |h: &Harness| -> Vec<f64> { ["omega", "alpha0"].iter().flat_map(|n| h.get(n).to_vec()).collect() };
-        let (before, phi0, omega) = (learned(&h), h.vec3("phi"), h.vec3("omega"));
+        let before: Vec<f64> = ["omega", "phi", "p_hat", "alpha0"].iter().flat_map(|n| h.get(n).to_vec()).collect();
         for _ in 0..3000 {
             let t = h.time();
             h.set_vec3("p", signal(t) * 2.0).tick();
         }
-        assert_eq!(before, learned(&h));
-        // The phases ran on at the frozen frequencies.
-        let phi = h.vec3("phi");
-        for i in 0..3 {
-            assert_eq!(phi[i], advanced(phi0[i], omega[i], 0.001, 3000), "axis {i}");
-        }
+        let after: Vec<f64> = ["omega", "phi", "p_hat", "alpha0"].iter().flat_map(|n| h.get(n).to_vec()).collect();
+        assert_eq!(before, after);
     }
 
     #[test]
