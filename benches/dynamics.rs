@@ -102,8 +102,9 @@ fn bench(c: &mut Criterion<ThreadCpu>) {
             black_box(obs.p.z)
         })
     });
-    // A 10 N press: 2 RK4 sub-steps at STIFF_BOUND = 1.25 (1 at RK4's stability limit, 2.5).
-    assert_eq!(sim.last_substeps, 2);
+    // A settled 10 N press: 1 RK4 sub-step with the error control (2 with the former
+    // stiffness bound at 1.25 as an accuracy bound).
+    assert_eq!(sim.last_substeps, 1);
     g.finish();
 }
 

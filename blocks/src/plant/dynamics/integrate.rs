@@ -17,18 +17,29 @@
 //! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
 //! [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
 //!
-//! **Adaptive sub-steps.** The number of sub-steps adapts to the stiffness of the
-//! contact ([`step_size`](super::step_size)): the first RK4 stage, at the step's start
-//! state, does not depend on the sub-step length, so it is evaluated first, together
-//! with the arm's mobility (`tr M^{-1}`, `tr J_c M^{-1} J_c^T`, from the same Cholesky
-//! factor); the bound on the fastest mode then sets the count, at least
-//! [`ArmSim::substeps`]. If a later stage meets a contact force that makes the bound
-//! exceed the allowance by more than `RETRY_SLACK` (an impact the start state did
-//! not predict), the step is redone from its start with the count that force needs.
-//! A step in which the tip enters or leaves the surface (predicted from the start
-//! state, or met at a stage) takes at least `CROSSING_SUBSTEPS`: the penalty force's
-//! kink at zero penetration leaves RK4 only first-order accurate over that step.
-//! Free motion and the wiping contact at 10 N take one sub-step per millisecond.
+//! **Adaptive sub-steps, error-controlled.** Every sub-step also evaluates the derivative
+//! `k_5` at its end state (the next sub-step's first stage, so free within a tick; for the
+//! tick's last sub-step one extra stage, whose kinematics, mass matrix, Cholesky factor and
+//! bias `C q̇ + g` are cached and serve the next tick's first stage and
+//! [`ArmSim::observe`]). With it the embedded third-order solution
+//! `b̂ = (1/6, 1/3, 1/3, 0, 1/6)` gives the local error estimate `h/6 (k_4 - k_5)`, which
+//! is seen at the tip (`J_c e`) and weighed by the contact's stiffness
+//! ([`error_ratio`](super::step_size::error_ratio)); the largest ratio of a tick's
+//! sub-steps sets the next tick's count (`N (r / ERROR_SAFETY)^(1/4)`), and a tick whose
+//! ratio exceeds 1 is redone from its start with the count it asks for (at most
+//! `MAX_ATTEMPTS` attempts). A stability guard stays: the first RK4 stage, at the step's
+//! start state, does not depend on the sub-step length, so it is evaluated first, together
+//! with the arm's mobility (`tr M^{-1}`, `J_c M^{-1} J_c^T`, from the same Cholesky
+//! factor); the bound on the fastest mode (`|s| h <= STIFF_BOUND`, within RK4's stability
+//! limit) sets a floor on the count, at least [`ArmSim::substeps`]. If a later stage meets
+//! a contact force that makes the bound exceed the allowance by more than `RETRY_SLACK`
+//! (an impact the start state did not predict), the step is redone from its start with
+//! the count that force needs. A step in which the tip enters or leaves the surface
+//! (predicted from the start state, or met at a stage) takes at least
+//! `CROSSING_SUBSTEPS`: the penalty force's kink at zero penetration leaves RK4 only
+//! first-order accurate over that step. No error estimate is taken across a joint stop.
+//! Free motion and most of the wiping contact at 10 N take one sub-step per millisecond
+//! (Experiment 1: 92 % of its ticks, the rest 2).
 //!
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
 //! configuration-dependent `M(q)`) drifted by 10 % of the kinetic energy over 10 s of a
@@ -52,9 +63,10 @@ use super::crba::crba;
 use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity_from_composite, rnea, RneaWork, GRAVITY};
-use super::spatial::SpatialInertia;
+use super::spatial::{Spatial, SpatialInertia};
 use super::step_size::{
-    crosses, fastest_mode, planned_normal_force, substeps_for, Mobility, CROSSING_SUBSTEPS, STIFF_BOUND,
+    crosses, error_ratio, fastest_mode, planned_normal_force, substeps_for, substeps_for_error, Mobility,
+    CROSSING_SUBSTEPS, MAX_ATTEMPTS, MAX_SUBSTEPS, STIFF_BOUND,
 };
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -98,9 +110,25 @@ pub struct ArmSim {
     grav_at: DVector<f64>,
     rnea: RneaWork,
     composite: Vec<SpatialInertia>,
-    /// Factor work buffer (`M`, then `L` in its lower triangle).
+    /// The Cholesky factor of `m_at` (`L` in its lower triangle, `1 / L_ii` on the
+    /// diagonal); `factor_ok` false if `m_at` is not numerically positive definite.
     m: DMatrix<f64>,
+    factor_ok: bool,
+    /// `C q̇ + g` at `kin_at` and `bias_qd` (valid if `bias_ok`), and the last body's twist there.
     bias: DVector<f64>,
+    bias_qd: DVector<f64>,
+    bias_ok: bool,
+    bias_v_last: Spatial,
+    /// The velocity and acceleration of a sub-step's fourth stage (for the error estimate).
+    qd4: DVector<f64>,
+    acc4: DVector<f64>,
+    /// Tip position and, in contact, normal force at the last stage evaluated.
+    tip_s: Vector3<f64>,
+    f_n_s: Option<f64>,
+    /// Largest error ratio of this step's sub-steps ([`error_ratio`]).
+    err_ratio: f64,
+    /// Sub-steps the error estimate of the last step asks for the next one.
+    next_substeps: usize,
     qs: DVector<f64>,
     qds: DVector<f64>,
     acc: DVector<f64>,
@@ -187,7 +215,17 @@ impl ArmSim {
             rnea: RneaWork::new(n),
             composite: vec![SpatialInertia::zero(); n],
             m: DMatrix::zeros(n, n),
+            factor_ok: false,
             bias: DVector::zeros(n),
+            bias_qd: DVector::zeros(n),
+            bias_ok: false,
+            bias_v_last: Spatial::zero(),
+            qd4: DVector::zeros(n),
+            acc4: DVector::zeros(n),
+            tip_s: Vector3::zeros(),
+            f_n_s: None,
+            err_ratio: 0.0,
+            next_substeps: 1,
             qs: DVector::zeros(n),
             qds: DVector::zeros(n),
             acc: DVector::zeros(n),
@@ -215,8 +253,8 @@ impl ArmSim {
         self.q.len()
     }
 
-    /// Kinematics, mass matrix and gravity torques at `qs` into `kin`, `m_at` and
-    /// `grav_at`, unless they are there already (bit-identical either way).
+    /// Kinematics, mass matrix, its factor and gravity torques at `qs` into `kin`, `m_at`,
+    /// `m` and `grav_at`, unless they are there already (bit-identical either way).
     fn place_at_qs(&mut self) {
         if self.kin_at.as_ref() == Some(&self.qs) {
             return;
@@ -224,6 +262,10 @@ impl ArmSim {
         self.kin.update(&self.chain, &self.qs);
         crba(&self.kin, &mut self.composite, &mut self.m_at);
         gravity_from_composite(&self.kin, &self.composite, &GRAVITY, &mut self.grav_at);
+        self.m.copy_from(&self.m_at);
+        let n = self.m_at.nrows();
+        self.factor_ok = cholesky::factor(self.m.as_mut_slice(), n);
+        self.bias_ok = false;
         match &mut self.kin_at {
             Some(at) => at.copy_from(&self.qs),
             None => self.kin_at = Some(self.qs.clone()),
@@ -237,11 +279,14 @@ impl ArmSim {
         self.q0.copy_from(&self.q);
         self.qd0.copy_from(&self.qd);
         let mut planned: Option<usize> = None;
+        let mut attempt = 0;
         loop {
+            attempt += 1;
             self.limit_reached = false;
             self.tau_applied.fill(0.0);
             self.stage_force = None;
             self.stage_free = false;
+            self.err_ratio = 0.0;
             // The first stage: at the start state, whatever the sub-step length.
             self.qs.copy_from(&self.q);
             self.qds.copy_from(&self.qd);
@@ -251,7 +296,8 @@ impl ArmSim {
                 None => {
                     let (mob, p, v) = start.expect("mobility is asked for");
                     let f_n = planned_normal_force(&self.surface, &p, &v, dt);
-                    let s = substeps_for(fastest_mode(&mob, self.joint_damping, &self.surface, f_n), dt, self.substeps);
+                    let s = substeps_for(fastest_mode(&mob, self.joint_damping, &self.surface, f_n), dt, self.substeps)
+                        .max(self.next_substeps);
                     if crosses(&self.surface, &p, &v, dt) {
                         s.max(CROSSING_SUBSTEPS)
                     } else {
@@ -261,9 +307,11 @@ impl ArmSim {
             };
             let h = dt / steps as f64;
             for k in 0..steps {
-                self.substep(h, tau, f_h, t_h, k == 0);
+                self.substep(h, tau, f_h, t_h, k + 1 == steps);
             }
             self.last_substeps = steps;
+            let by_error = substeps_for_error(steps, self.err_ratio, self.substeps);
+            // The stability guard: a stage's contact stiffer than the start state showed.
             let mob = start.map(|s| s.0).unwrap_or_default();
             let met = fastest_mode(&mob, self.joint_damping, &self.surface, self.stage_force);
             let mut needed = substeps_for(met, dt, self.substeps);
@@ -271,27 +319,32 @@ impl ArmSim {
             if crossed {
                 needed = needed.max(CROSSING_SUBSTEPS);
             }
-            let stiff = (met * h) > STIFF_BOUND * RETRY_SLACK;
-            if planned.is_some() || needed <= steps || !(stiff || crossed) {
+            let stiff = attempt == 1 && needed > steps && ((met * h) > STIFF_BOUND * RETRY_SLACK || crossed);
+            let inaccurate = self.err_ratio > 1.0 && steps < MAX_SUBSTEPS && attempt < MAX_ATTEMPTS;
+            if !(stiff || inaccurate) {
                 self.tau_applied /= steps as f64;
+                self.next_substeps = by_error;
                 return;
             }
-            // An impact or a lift-off the start state did not show: again from the start, finer.
-            planned = Some(needed);
+            // An impact, a lift-off or an error the start state did not show: again from the start, finer.
+            let mut again = if stiff { needed } else { steps };
+            if inaccurate {
+                again = again.max(by_error).max(steps + 1);
+            }
+            planned = Some(again.min(MAX_SUBSTEPS));
             self.q.copy_from(&self.q0);
             self.qd.copy_from(&self.qd0);
         }
     }
 
-    /// One classical Runge-Kutta (RK4) sub-step of `(q, q̇)`, then the limits. With
-    /// `first_known`, `acc` already holds the first stage at `(q, q̇)`.
-    fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, first_known: bool) {
-        self.qs.copy_from(&self.q);
-        self.qds.copy_from(&self.qd);
-        if !first_known {
-            self.accel(tau, f_h, t_h, 1.0 / 6.0, false);
-        }
-        self.sum_v.copy_from(&self.qds);
+    /// One classical Runge-Kutta (RK4) sub-step of `(q, q̇)` from the first stage in
+    /// `acc`, then the limits, then the derivative at the new state into `acc` (the
+    /// next sub-step's first stage; with `last`, evaluated for the error estimate only).
+    /// The error of the embedded third-order solution that takes that derivative as a
+    /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
+    /// `h/6 (k_4 - k_5)`, goes into `err_ratio` ([`error_ratio`]).
+    fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool) {
+        self.sum_v.copy_from(&self.qd);
         self.sum_a.copy_from(&self.acc);
         for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
             self.qs.copy_from(&self.q);
@@ -302,31 +355,52 @@ impl ArmSim {
             self.sum_v.axpy(w, &self.qds, 1.0);
             self.sum_a.axpy(w, &self.acc, 1.0);
         }
+        self.qd4.copy_from(&self.qds);
+        self.acc4.copy_from(&self.acc);
         self.q.axpy(h / 6.0, &self.sum_v, 1.0);
         self.qd.axpy(h / 6.0, &self.sum_a, 1.0);
+        let mut clamped = false;
         for (i, j) in self.chain.joints.iter().enumerate() {
             let (mut q, mut qd) = (self.q[i], self.qd[i]);
             if qd.abs() > j.velocity {
                 qd = qd.clamp(-j.velocity, j.velocity);
-                self.limit_reached = true;
+                clamped = true;
             }
             if q < j.lower {
                 q = j.lower;
                 qd = qd.max(0.0);
-                self.limit_reached = true;
+                clamped = true;
             } else if q > j.upper {
                 q = j.upper;
                 qd = qd.min(0.0);
-                self.limit_reached = true;
+                clamped = true;
             }
             self.q[i] = q;
             self.qd[i] = qd;
         }
+        self.limit_reached |= clamped;
+        self.qs.copy_from(&self.q);
+        self.qds.copy_from(&self.qd);
+        self.accel(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false);
+        if clamped {
+            return; // the stop is not a smooth motion: no error estimate across it
+        }
+        // e_q = h/6 (q̇_4 - q̇_1), e_q̇ = h/6 (q̈_4 - q̈_5), seen at the tip: J_c e.
+        let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
+        for (i, s) in self.kin.s.iter().enumerate() {
+            let col = s.point_velocity(&self.tip_s);
+            dp += col * (h / 6.0 * (self.qd4[i] - self.qd[i]));
+            dv += col * (h / 6.0 * (self.acc4[i] - self.acc[i]));
+        }
+        let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv);
+        self.err_ratio = self.err_ratio.max(r);
     }
 
     /// `q̈` at the stage state `(qs, qds)` into `acc`; adds `weight (τ_m - g)` to
     /// `tau_applied`, keeps the largest contact normal force in `stage_force` and
-    /// notes a stage out of the surface in `stage_free`.
+    /// notes a stage out of the surface in `stage_free` (with `weight` 0, a derivative
+    /// for the error estimate only: none of these). The tip's position and normal
+    /// force go into `tip_s` and `f_n_s`.
     /// With `mobility`, also returns the arm's [`Mobility`] and the tip's position and
     /// velocity at this state.
     fn accel(
@@ -339,16 +413,22 @@ impl ArmSim {
     ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
         let n = self.dof();
         self.place_at_qs();
-        rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
-        let v_last = self.rnea.v[n - 1];
+        if !(self.bias_ok && self.bias_qd == self.qds) {
+            rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
+            self.bias_qd.copy_from(&self.qds);
+            self.bias_v_last = self.rnea.v[n - 1];
+            self.bias_ok = true;
+        }
+        let v_last = self.bias_v_last;
         let compensate = self.gravity_compensation;
+        let track = weight != 0.0;
         for (i, (joint, tau_i)) in self.chain.joints.iter().zip(tau).enumerate() {
             let effort = joint.effort;
             let g_i = if compensate { self.grav_at[i] } else { 0.0 };
             let mut tau_m = tau_i + g_i;
             if tau_m.abs() > effort {
                 tau_m = tau_m.clamp(-effort, effort);
-                self.limit_reached = true;
+                self.limit_reached |= track;
             }
             self.tau_applied[i] += weight * (tau_m - g_i);
             self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
@@ -356,21 +436,27 @@ impl ArmSim {
         let tip = self.kin.tip(&self.chain).pos;
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
+        self.tip_s = tip;
+        self.f_n_s = None;
         if self.surface.stiffness > 0.0 {
             if self.surface.touches(self.surface.penetration(&tip)) {
                 let f_n = -f_c.dot(&self.surface.normal);
-                self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
-            } else {
+                self.f_n_s = Some(f_n);
+                if track {
+                    self.stage_force = Some(self.stage_force.map_or(f_n, |f| f.max(f_n)));
+                }
+            } else if track {
                 self.stage_free = true;
             }
         }
         self.kin.add_point_force(&tip, &f_c, &mut self.acc);
         let handle = self.kin.point_on_last(&self.handle);
         self.kin.add_wrench(&handle, f_h, t_h, &mut self.acc);
-        // q̈ = M^{-1} rhs, factorising M in its own buffer.
-        self.m.copy_from(&self.m_at);
-        let ok = cholesky::factor_solve(self.m.as_mut_slice(), n, self.acc.as_mut_slice());
-        if !ok || self.acc.iter().any(|x| !x.is_finite()) {
+        // q̈ = M^{-1} rhs with the factor of the state.
+        if self.factor_ok {
+            cholesky::solve(self.m.as_slice(), n, self.acc.as_mut_slice());
+        }
+        if !self.factor_ok || self.acc.iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
             return mobility
                 .then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));

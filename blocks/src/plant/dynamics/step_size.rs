@@ -1,5 +1,6 @@
-//! How many RK4 sub-steps a tick needs: a bound on the arm's fastest mode from the
-//! contact's stiffness and the joint friction.
+//! How many RK4 sub-steps a tick needs: the local error estimate over its tolerance
+//! ([`error_ratio`], [`substeps_for_error`]), and, as a stability guard, a bound on the
+//! arm's fastest mode from the contact's stiffness and the joint friction.
 //!
 //! Linearised about a state, the arm with its penalty contact is
 //! `M δq̈ + C δq̇ + K δq = 0` with `C = d I + J_c^T C_v J_c`, `K = J_c^T K_c J_c`
@@ -17,17 +18,70 @@
 //! A sub-step `h` is kept at `|s| h ≤ STIFF_BOUND`: RK4 is stable to 2.78 on the
 //! negative real axis and to 2.83 on the imaginary one, and the bound adds the joint
 //! damping's mode (the light wrist) to the contact's, which are different modes. The
-//! accuracy this gives over the whole of Experiment 1 against a fine-step reference
-//! is checked by `tests/integrator_accuracy.rs`.
+//! accuracy is the error estimate's; over the whole of Experiment 1 against a fine-step
+//! reference it is checked by `tests/integrator_accuracy.rs`.
 
 use super::contact::Surface;
 use nalgebra::{Matrix3, Vector3};
 
-/// Largest `|s| h` allowed for the bound `|s|` of the fastest mode: half RK4's stability
-/// limit, for accuracy (at 2.5, stable, the contact force after Experiment 1's re-contact came
-/// 38 mN off the 16-sub-step reference once the merged controller's path changed; at 1.25,
-/// 6.5 mN; `tests/integrator_accuracy.rs` bounds it at 20 mN).
-pub const STIFF_BOUND: f64 = 1.25;
+/// Largest `|s| h` allowed for the bound `|s|` of the fastest mode: within RK4's stability
+/// limit (2.78). A stability guard only: the accuracy is the error estimate's
+/// ([`error_ratio`]); as an accuracy bound it cost sub-steps where the error did not need them
+/// (1.25 took two sub-steps per millisecond over 87 % of Experiment 1).
+pub const STIFF_BOUND: f64 = 2.5;
+
+/// Most attempts at one step (the first, and redos with more sub-steps when the error
+/// estimate exceeds its tolerance or a stage met a stiffer contact than planned).
+pub const MAX_ATTEMPTS: usize = 3;
+
+/// The next step's sub-steps aim at this fraction of the tolerance (a step is redone above 1).
+pub const ERROR_SAFETY: f64 = 0.5;
+
+/// Tolerance of the local error estimate at the tip, per sub-step (m): the accuracy
+/// bound's 1 um over 100 (out of contact it never binds in Experiment 1: those ticks take
+/// one sub-step).
+pub const TOL_TIP: f64 = 1e-8;
+
+/// Tolerance of the local error estimate in contact force, per sub-step (N). Measured
+/// over Experiment 1 against the 16-sub-step reference (`tests/integrator_accuracy.rs`,
+/// bound 20 mN): 2e-5 gives 1.56 mN (81 % of the ticks in one sub-step), 3e-5 4.49 mN
+/// (92 %), 5e-5 6.47 mN (98 %), 1e-4 38.1 mN (99 %; the same 38 mN, 0.17 s after the
+/// re-contact at t = 78.08 s, as `STIFF_BOUND` 2.5 as an accuracy bound gave). 3e-5: a
+/// factor three below the first tolerance that failed.
+pub const TOL_FORCE: f64 = 3e-5;
+
+/// The local error estimate of a sub-step, seen at the tip (`dp` in position, m; `dv`
+/// in velocity, m/s), over its tolerance: the larger of `|dp| / TOL_TIP` and the contact
+/// force it makes over `TOL_FORCE`, `(1 + mu) (k |dp·n| + c |dv·n|) + (mu f_n / v_eps) |dv_t|`
+/// (the spring, the damper, the friction's growth with them, and the regularised friction's
+/// viscosity with the normal force `f_n`) in contact; out of contact (`f_n` `None`) the tip's
+/// part only. NaN reads as infinite.
+pub fn error_ratio(surface: &Surface, f_n: Option<f64>, dp: &Vector3<f64>, dv: &Vector3<f64>) -> f64 {
+    let mut r = dp.norm() / TOL_TIP;
+    if let (true, Some(f_n)) = (surface.stiffness > 0.0, f_n) {
+        let n = &surface.normal;
+        let (dpn, dvn) = (dp.dot(n), dv.dot(n));
+        let dvt = (dv - n * dvn).norm();
+        let mu = surface.friction.abs();
+        let viscosity = if mu > 0.0 { mu * f_n.max(0.0) / surface.v_eps.max(1e-12) } else { 0.0 };
+        let df = (1.0 + mu) * (surface.stiffness * dpn.abs() + surface.damping.abs() * dvn.abs()) + viscosity * dvt;
+        r = r.max(df / TOL_FORCE);
+    }
+    if r.is_nan() {
+        f64::INFINITY
+    } else {
+        r
+    }
+}
+
+/// Sub-steps for the next step after one of `steps` sub-steps whose largest error ratio
+/// was `ratio`: the local error of the embedded third-order solution scales as `h^4`, so
+/// `steps (ratio / ERROR_SAFETY)^(1/4)`, rounded up, at least `min`, at most [`MAX_SUBSTEPS`].
+pub fn substeps_for_error(steps: usize, ratio: f64, min: usize) -> usize {
+    let need = (steps as f64 * (ratio / ERROR_SAFETY).powf(0.25)).ceil();
+    let need = if need.is_finite() { need.min(MAX_SUBSTEPS as f64) as usize } else { MAX_SUBSTEPS };
+    need.max(min).max(1)
+}
 
 /// Fewest sub-steps of a tick in which the tip enters or leaves the surface: the
 /// penalty force has a kink at zero penetration, across which RK4's error is of
@@ -146,6 +200,32 @@ mod tests {
         assert_eq!(substeps_for(r10, 1e-3, 4), 4);
         assert_eq!(substeps_for(f64::INFINITY, 1e-3, 1), MAX_SUBSTEPS);
         assert_eq!(substeps_for(f64::NAN, 1e-3, 1), MAX_SUBSTEPS);
+    }
+
+    #[test]
+    fn error_ratio_weighs_the_contact_and_the_count_follows_h4() {
+        let s = table();
+        let z = Vector3::zeros();
+        // Out of contact only the tip's tolerance: 1e-8 m is ratio 1.
+        let dp = Vector3::new(0.0, 0.0, 1e-8);
+        assert!((error_ratio(&s, None, &dp, &z) - 1.0).abs() < 1e-12);
+        // In contact the spring makes 1e-8 m along the normal (1 + mu) k 1e-8 = 2.4e-4 N.
+        let r = error_ratio(&s, Some(10.0), &dp, &z);
+        assert!((r - 1.2 * 20000.0 * 1e-8 / TOL_FORCE).abs() < 1e-9, "{r}");
+        // A tangential position error does not change the force; a tangential velocity
+        // error does, through the friction's viscosity mu f_n / v_eps = 200 N s/m at 10 N.
+        let t = Vector3::new(1e-9, 0.0, 0.0);
+        assert!((error_ratio(&s, Some(10.0), &t, &z) - 0.1).abs() < 1e-12);
+        let r = error_ratio(&s, Some(10.0), &z, &t);
+        assert!((r - 200.0 * 1e-9 / TOL_FORCE).abs() < 1e-9, "{r}");
+        assert_eq!(error_ratio(&s, Some(10.0), &Vector3::new(f64::NAN, 0.0, 0.0), &z), f64::INFINITY);
+        // The count: error ~ h^4, aiming at ERROR_SAFETY.
+        assert_eq!(substeps_for_error(1, ERROR_SAFETY, 1), 1);
+        assert_eq!(substeps_for_error(1, 16.0 * ERROR_SAFETY, 1), 2);
+        assert_eq!(substeps_for_error(1, 16.0 * ERROR_SAFETY * 1.01, 1), 3);
+        assert_eq!(substeps_for_error(2, ERROR_SAFETY / 16.0, 1), 1);
+        assert_eq!(substeps_for_error(2, 0.0, 4), 4);
+        assert_eq!(substeps_for_error(1, f64::INFINITY, 1), MAX_SUBSTEPS);
     }
 
     #[test]
