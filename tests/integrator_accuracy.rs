@@ -1,11 +1,12 @@
 //! The robot's adaptive RK4 sub-stepping against a fine-step reference over the whole
 //! of Experiment 1 (diagrams/wipe.yaml, 125 s, closed loop: person, learning,
-//! controller): the default run (one sub-step per millisecond unless the contact's
-//! stiffness needs more) and the same diagram with at least 16 sub-steps per tick,
-//! stepped side by side. Bounds (issue #10): the tool tip within 1 um and the contact
-//! force within 20 mN of the reference at every tick (measured at 4a0ddcb: 0.226 um at the
-//! re-contact after the pause, t = 78.08 s, and 1.54 mN at t = 2.40 s; before it, 0.18 um and
-//! 6.8 mN; the old fixed 4 sub-steps: 0.20 um, 4.4 mN).
+//! controller): the default run (error-controlled sub-steps: one per millisecond unless
+//! the local error estimate needs more) and the same diagram with at least 16 sub-steps per
+//! tick, stepped side by side. Bounds (issue #10): the tool tip within 1 um and the contact
+//! force within 20 mN of the reference at every tick (measured with the error control,
+//! `TOL_FORCE` 3e-5 N: 0.098 um and 4.49 mN, both at t = 91.97 s; with the former stiffness
+//! bound at 1.25: 0.145 um, 6.5 mN; at 4a0ddcb: 0.226 um, 1.54 mN; the old fixed 4
+//! sub-steps: 0.20 um, 4.4 mN).
 
 mod common;
 
