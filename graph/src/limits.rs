@@ -24,6 +24,11 @@ pub const MAX_WINDOW: usize = 1_000_000;
 /// Most memory a block may preallocate (bytes): 256 MiB.
 pub const MAX_BLOCK_BYTES: usize = 256 << 20;
 
+/// What the engine keeps per port of a block (bytes, a bound: its spec, name, wiring and
+/// schedule entries), for blocks whose number of ports is a parameter (`mux`, `demux`): their
+/// ports count against [`MAX_BLOCK_BYTES`].
+pub const PORT_BYTES: usize = 512;
+
 /// Longest name (diagram, block), in bytes: the recording's file name is `<name>.mcap`.
 pub const MAX_NAME_LEN: usize = 64;
 

@@ -123,6 +123,26 @@ pub mod check {
         }
     }
 
+    /// `count` items of `each` bytes that a block preallocates for its parameter `name` (a
+    /// window, ports, a signal's width) must fit in
+    /// [`MAX_BLOCK_BYTES`](crate::limits::MAX_BLOCK_BYTES); the message names the limit's value.
+    /// `count` is a float so that a huge request (1e12 points) is refused, not wrapped.
+    pub fn block_bytes(name: &str, count: f64, each: usize, what: &str) -> Result<usize, ParamError> {
+        use crate::limits::MAX_BLOCK_BYTES;
+        let bytes = count * each as f64;
+        if count.is_finite() && count >= 0.0 && bytes <= MAX_BLOCK_BYTES as f64 {
+            return Ok(count as usize);
+        }
+        Err(ParamError::new(
+            name,
+            format!(
+                "asks for {count:e} {what} of {each} bytes ({bytes:e} bytes), more than the {MAX_BLOCK_BYTES} bytes \
+                 (256 MiB) a block may preallocate (limits::MAX_BLOCK_BYTES): at most {} {what}",
+                MAX_BLOCK_BYTES / each
+            ),
+        ))
+    }
+
     /// `n` must be <= `max`, a limit of [`crate::limits`] (named in the message).
     pub fn at_most(name: &str, n: usize, max: usize, limit: &str) -> Result<usize, ParamError> {
         if n <= max {

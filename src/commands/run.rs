@@ -4,7 +4,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pa_graph::provenance::Config;
 use pa_graph::report::Report;
 use pa_graph_engine::diagram::{self, Section};
-use pa_graph_engine::record::{Extras, RecordStats};
+use pa_graph_engine::record::{Extras, RecordError, RecordStats};
 use pa_graph_engine::Simulation;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -108,13 +108,20 @@ pub fn run(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let stopped_at = format!("t = {} s (tick {} of {})", sim.time(), sim.tick_index(), sim.ticks_total());
+    // tick / rate, not tick * dt: 26400 ticks at 1 kHz read 26.4 s, not 26.400000000000002 s
+    let t_stop = sim.tick_index() as f64 / sim.diagram().rate_hz;
+    let stopped_at = format!("t = {t_stop} s (tick {} of {})", sim.tick_index(), sim.ticks_total());
     let stats = sim.finish().map_err(|e| {
-        format!(
-            "error: {e}\n  the run stopped at {stopped_at}\n  help: if the file is incomplete, \
-             `pa-graph recover {} FIXED.mcap` rebuilds it from its complete chunks (all but the last simulated second)",
-            path.display()
-        )
+        let help = if matches!(e, RecordError::WriteSealed { .. }) {
+            String::new()
+        } else {
+            format!(
+                "\n  help: if the file is incomplete, `pa-graph recover {} FIXED.mcap` rebuilds it from its \
+                 complete chunks (all but the last simulated second)",
+                path.display()
+            )
+        };
+        format!("error: {e}\n  the run stopped at {stopped_at}{help}")
     })?;
     let stats = stats.unwrap_or(RecordStats { messages: 0, bytes: 0, stalls: 0 });
     if let Some(sig) = stopped_by {

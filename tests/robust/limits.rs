@@ -137,3 +137,37 @@ fn recordings_beyond_the_size_limit_are_refused_unread() {
     .unwrap();
     refused(&replay, &[], &["error[bad-param]", "`file`", &needles[0], &needles[1]]);
 }
+
+#[test]
+fn blocks_that_would_preallocate_more_than_max_block_bytes_are_refused() {
+    // A too-wide signal (mux, demux, a vector type) and a too-long window (plane fit): refused
+    // before tick 0 by `check` and `run`, located at the parameter, naming the limit's value,
+    // before anything is allocated (no abort on a failed allocation, no waiting).
+    let limit = format!("{} bytes", pa_graph_engine::limits::MAX_BLOCK_BYTES);
+    let dir = tempfile::tempdir().unwrap();
+    let head = "name: wide\nrate: 1000\nduration: 1.0\nblocks:\n";
+    for (name, blocks, at, param) in [
+        ("mux", "  m:\n    kind: mux\n    params: {type: vector, width: 30000000}\n", "mux.yaml:7:28", "`width`"),
+        ("demux", "  d:\n    kind: demux\n    params: {type: vector, width: 30000000}\n", "demux.yaml:7:28", "`width`"),
+        (
+            "vector",
+            "  c:\n    kind: noise\n    params: {type: vector, width: 40000000}\n",
+            "vector.yaml:7:28",
+            "`width`",
+        ),
+        (
+            "window",
+            "  v: {kind: constant, params: {value: [0, 0, 0]}}\n  k: {kind: constant, params: {value: 0.0}}\n  \
+             n:\n    kind: plane_fit_normal\n    params: {window: 1000000.0, sample_every: 0.000001}\n    \
+             inputs: {v: v.y, F_c: v.y, kappa: k.y}\n",
+            "window.yaml:9:14",
+            "`window`",
+        ),
+    ] {
+        let path = dir.path().join(format!("{name}.yaml"));
+        std::fs::write(&path, format!("{head}{blocks}")).unwrap();
+        let start = std::time::Instant::now();
+        refused(&path, &[], &["error[bad-param]", at, param, &limit, "MAX_BLOCK_BYTES"]);
+        assert!(start.elapsed().as_secs() < 20, "{name}: {:?} to refuse", start.elapsed());
+    }
+}

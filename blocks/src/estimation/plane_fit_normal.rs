@@ -140,7 +140,8 @@ impl BlockKind for PlaneFitNormalBlock {
         }
         let n = n.normalize();
         let sample_every = p.sample_every.max(ctx.dt);
-        let capacity = (p.window / sample_every).ceil() as usize;
+        let points = (p.window / sample_every).ceil();
+        let capacity = check::block_bytes("window", points, std::mem::size_of::<Vector3<f64>>(), "points")?;
         let contact = NormalEstimator::new(NormalEstimatorConfig {
             gamma_n: 1.0,
             beta_n: 1.0,

@@ -14,7 +14,7 @@
 use super::signal_type::{signal_type, Family};
 use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
-    params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
+    check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
 
 params! {
@@ -38,7 +38,10 @@ impl BlockKind for Demux {
     type Params = DemuxParams;
 
     fn build(p: DemuxParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
-        Ok(Self { ty: signal_type(&p.r#type, p.width, Family::Real)? })
+        let ty = signal_type(&p.r#type, p.width, Family::Real)?;
+        // one port per element
+        check::block_bytes("width", ty.width() as f64, pa_graph_engine::limits::PORT_BYTES, "outputs")?;
+        Ok(Self { ty })
     }
 }
 

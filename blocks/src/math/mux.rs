@@ -15,7 +15,7 @@
 use super::signal_type::{signal_type, Family};
 use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
-    params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
+    check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
 
 /// The pure core: `y_i = u_i`.
@@ -46,7 +46,10 @@ impl BlockKind for Mux {
     type Params = MuxParams;
 
     fn build(p: MuxParams, _ctx: &BuildCtx) -> Result<Self, ParamError> {
-        Ok(Self { ty: signal_type(&p.r#type, p.width, Family::Real)? })
+        let ty = signal_type(&p.r#type, p.width, Family::Real)?;
+        // one port per element
+        check::block_bytes("width", ty.width() as f64, pa_graph_engine::limits::PORT_BYTES, "inputs")?;
+        Ok(Self { ty })
     }
 }
 

@@ -63,7 +63,11 @@ pub fn signal_type(ty: &str, width: Option<usize>, family: Family) -> Result<Por
     match (fixed, width) {
         (None, Some(n)) if n > MAX_WIDTH => Err(ParamError::new(
             "width",
-            format!("must be at most {MAX_WIDTH} (limits::MAX_BLOCK_BYTES of f64 values), got {n}"),
+            format!(
+                "must be at most {MAX_WIDTH}, got {n}: {n} values of 8 bytes are more than the {} bytes (256 MiB) \
+                 a block may preallocate (limits::MAX_BLOCK_BYTES)",
+                pa_graph_engine::limits::MAX_BLOCK_BYTES
+            ),
         )),
         (None, Some(n)) if n >= 1 => Ok(PortType::Vector(n)),
         (None, Some(n)) => Err(ParamError::new("width", format!("must be at least 1, got {n}"))),

@@ -33,6 +33,40 @@ pub enum RecordError {
         /// The MCAP writer's error.
         source: mcap::McapError,
     },
+    /// Writing failed part-way (disk full, file-size limit...): the run stopped, and the file was
+    /// cut back to its last chunk written whole and finalised there (summary, footer): it reads
+    /// as is, up to `kept_s`.
+    #[error(
+        "cannot write recording {}: {}; the recording is finalised with what fit ({messages} messages{}), readable as is",
+        path.display(),
+        mcap_detail(source),
+        kept_s.map(|t| format!(", up to t = {t} s")).unwrap_or_default()
+    )]
+    WriteSealed {
+        /// The recording file.
+        path: PathBuf,
+        /// The MCAP writer's error.
+        source: mcap::McapError,
+        /// Simulated time of the last message kept (s), if any.
+        kept_s: Option<f64>,
+        /// Messages kept.
+        messages: u64,
+    },
+    /// Writing failed part-way and finalising the file failed too (no room even for its summary,
+    /// a device that cannot be cut): `recover` rebuilds a file from its complete chunks.
+    #[error(
+        "cannot write recording {}: {}; finalising it failed too ({seal})",
+        path.display(),
+        mcap_detail(source)
+    )]
+    WriteUnsealed {
+        /// The recording file.
+        path: PathBuf,
+        /// The MCAP writer's error.
+        source: mcap::McapError,
+        /// Why it could not be finalised.
+        seal: io::Error,
+    },
     /// A channel spec is invalid (bad topic, duplicate topic, `every` of 0).
     #[error("invalid channel {topic:?} for recording {}: {reason}", path.display())]
     Channel {

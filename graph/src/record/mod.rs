@@ -19,7 +19,9 @@
 //! - zstd-compressed chunks, one per simulated second (or 1 MiB uncompressed, whichever comes
 //!   first), each written to the file when it closes, with the full summary and indexes at the
 //!   end. A killed run (SIGKILL, power loss) loses at most its last second: [`recover`] rebuilds
-//!   a valid file from the complete chunks.
+//!   a valid file from the complete chunks. A write error during the run (a full disk) stops it
+//!   and cuts the file back to its last chunk written whole, finalised there (`seal`): the
+//!   file reads as is.
 //!
 //! The file depends only on the diagram and its values: two runs of the same diagram give
 //! byte-identical files (no wall-clock time, single-threaded compression, whatever the queue
@@ -42,6 +44,7 @@ mod queue;
 mod reader;
 mod recorder;
 mod recover;
+mod seal;
 #[cfg(test)]
 mod tests;
 mod writer;

@@ -242,23 +242,40 @@ fn a_recording_without_channels_is_valid() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// A file that accepts `budget` bytes, then fails every write with ENOSPC (a disk filling up).
+/// A file that may not grow beyond `limit` bytes (a disk filling up, a file-size limit): a
+/// write is cut at the limit, the next one fails with `error` (ENOSPC); cutting the file frees
+/// room again.
 struct FillingDisk {
     file: std::fs::File,
-    budget: u64,
+    limit: u64,
+    error: i32,
+}
+
+impl FillingDisk {
+    fn new(path: &Path, limit: u64) -> Self {
+        let file = std::fs::File::options().read(true).write(true).create(true).truncate(true).open(path).unwrap();
+        Self { file, limit, error: 28 }
+    }
 }
 
 impl std::io::Write for FillingDisk {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        if buf.len() as u64 > self.budget {
-            return Err(std::io::Error::from_raw_os_error(28)); // ENOSPC
+        use std::io::Seek;
+        let room = self.limit.saturating_sub(self.file.stream_position()?);
+        if room == 0 && !buf.is_empty() {
+            return Err(std::io::Error::from_raw_os_error(self.error));
         }
-        self.budget -= buf.len() as u64;
-        self.file.write(buf)
+        self.file.write(&buf[..buf.len().min(room as usize)])
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.file.flush()
+    }
+}
+
+impl std::io::Read for FillingDisk {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.file.read(buf)
     }
 }
 
@@ -272,43 +289,148 @@ impl super::writer::Output for FillingDisk {
     fn len(&mut self) -> std::io::Result<u64> {
         Ok(self.file.metadata()?.len())
     }
+
+    fn set_len(&mut self, len: u64) -> std::io::Result<()> {
+        self.file.set_len(len)
+    }
 }
 
-#[test]
-fn a_write_error_raises_the_flag_and_recover_keeps_the_complete_seconds() {
-    let dir = scratch_dir("filling");
-    let path = dir.join("full.mcap");
-    let disk = FillingDisk { file: std::fs::File::create(&path).unwrap(), budget: 2_000_000 };
+/// Records the sample, cycled for 20 simulated seconds, onto `disk` until the recorder reports
+/// the failure; returns the first tick it was seen and the error of `finish`.
+fn record_until_full(path: &Path, disk: FillingDisk) -> (u64, RecordError) {
     let specs = specs();
     let frames = signals(&specs);
-    let mut rec = Recorder::with_output(&path, Box::new(disk), &meta(), specs).unwrap();
-    let mut failed_at = None;
-    for (tick, buf) in frames.iter().enumerate().cycle().take(20 * TICKS as usize).enumerate().map(|(k, (_, b))| (k, b))
-    {
+    let mut rec = Recorder::with_output(path, Box::new(disk), &meta(), specs).unwrap();
+    for tick in 0..20 * TICKS {
         if rec.failed() {
-            failed_at = Some(tick);
-            break;
+            return (tick, rec.finish().unwrap_err());
         }
-        rec.record(tick as u64, buf);
+        rec.record(tick, &frames[(tick % TICKS) as usize]);
         if tick % 100 == 0 {
             std::thread::sleep(std::time::Duration::from_millis(1)); // let the writer catch up
         }
     }
-    let failed_at = failed_at.expect("the writer reports the full disk");
-    let e = rec.finish().unwrap_err();
-    assert!(e.to_string().contains("No space left on device") && e.to_string().contains("full.mcap"), "{e}");
-    // The complete chunks (one per simulated second) are recoverable.
-    let fixed = dir.join("fixed.mcap");
-    let r = recover(&path, &fixed).unwrap();
-    assert!(!r.complete);
-    let rec = read(&fixed).unwrap();
+    panic!("the writer never reported the full disk");
+}
+
+/// Checks that the file at `path` is a finalised recording (summary with statistics and chunk
+/// indexes, footer) holding the sample from tick 0 without a gap, values bit for bit, up to the
+/// end of a chunk (a whole simulated second) at or before `failed_at`; returns its last time (s).
+fn assert_sealed_prefix(path: &Path, failed_at: u64) -> f64 {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::read::Summary::read(&bytes).unwrap().expect("a summary");
+    let stats = summary.stats.clone().expect("statistics");
+    assert!(!summary.chunk_indexes.is_empty() && stats.chunk_count as usize == summary.chunk_indexes.len());
+    let counted = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).count() as u64;
+    assert_eq!(stats.message_count, counted);
+    let rec = read(path).unwrap();
     assert_eq!(rec.meta, meta());
-    let t_last = r.last_time_ns.unwrap() as f64 / 1e9;
-    assert!(
-        t_last >= 1.0 - 1.0 / RATE_HZ && t_last <= failed_at as f64 / RATE_HZ,
-        "recovered to {t_last} s, failed at tick {failed_at}"
-    );
+    let specs = specs();
+    let frames = signals(&specs);
     let x = rec.series("/a/x").unwrap();
-    assert_eq!(x.times_ns[0], 0);
-    assert_eq!(x.len() as u64, x.times_ns.last().map(|&t| (t as f64 * RATE_HZ / 1e9).round() as u64 + 1).unwrap());
+    let last_tick = (*x.times_ns.last().unwrap() as f64 * RATE_HZ / 1e9).round() as u64;
+    assert_eq!(x.len() as u64, last_tick + 1, "a gap in /a/x");
+    assert_eq!((last_tick + 1) % TICKS, 0, "not cut at a chunk's end: last tick {last_tick}");
+    assert!(last_tick < failed_at, "kept tick {last_tick}, failed at {failed_at}");
+    for c in &specs {
+        let s = rec.series(&c.topic).unwrap();
+        for (i, &ns) in s.times_ns.iter().enumerate() {
+            let tick = (ns as f64 * RATE_HZ / 1e9).round() as u64;
+            let want = &frames[(tick % TICKS) as usize][c.offset..c.offset + c.width()];
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&s.values[i]), bits(want), "{} tick {tick}", c.topic);
+        }
+    }
+    x.times.last().copied().unwrap()
+}
+
+#[test]
+fn a_write_error_stops_the_run_and_the_file_is_finalised_up_to_its_last_whole_second() {
+    let dir = scratch_dir("filling");
+    let path = dir.join("full.mcap");
+    let (failed_at, e) = record_until_full(&path, FillingDisk::new(&path, 2_000_000));
+    let text = e.to_string();
+    assert!(text.contains("No space left on device") && text.contains("full.mcap"), "{text}");
+    let RecordError::WriteSealed { kept_s, messages, .. } = e else { panic!("not finalised: {text}") };
+    let t_last = assert_sealed_prefix(&path, failed_at);
+    assert!(t_last >= 1.0 - 1.0 / RATE_HZ, "only {t_last} s kept");
+    assert_eq!(kept_s, Some(t_last));
+    assert!(text.contains(&format!("{messages} messages")) && text.contains(&format!("t = {t_last} s")), "{text}");
+    // `recover` finds nothing to repair.
+    let r = recover(&path, &dir.join("fixed.mcap")).unwrap();
+    assert!(r.complete && r.messages == messages, "{r:?}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_disk_that_fills_up_with_the_summary_still_gets_a_finalised_file() {
+    // The whole sample's file is a little larger than its data: the last chunk or the summary
+    // is what does not fit, at `finish`.
+    let dir = scratch_dir("filling_at_end");
+    let whole = dir.join("whole.mcap");
+    write_sample(&whole, DEFAULT_QUEUE_SLOTS);
+    let size = std::fs::metadata(&whole).unwrap().len();
+    let path = dir.join("full.mcap");
+    let specs = specs();
+    let frames = signals(&specs);
+    let mut rec = Recorder::with_output(&path, Box::new(FillingDisk::new(&path, size - 100)), &meta(), specs).unwrap();
+    for (tick, buf) in frames.iter().enumerate().take(TICKS as usize) {
+        rec.record(tick as u64, buf);
+    }
+    let e = rec.finish().unwrap_err();
+    assert!(matches!(e, RecordError::WriteSealed { .. }), "{e}");
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(mcap::read::Summary::read(&bytes).unwrap().is_some(), "no summary");
+    assert!(read(&path).is_ok());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_file_that_cannot_be_cut_is_reported_as_not_finalised() {
+    let dir = scratch_dir("uncut");
+    let path = dir.join("full.mcap");
+    // No room at all once full, and the cut itself fails (as on /dev/full).
+    struct Uncut(FillingDisk);
+    impl std::io::Write for Uncut {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            self.0.flush()
+        }
+    }
+    impl std::io::Read for Uncut {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            self.0.read(buf)
+        }
+    }
+    impl std::io::Seek for Uncut {
+        fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+            self.0.seek(pos)
+        }
+    }
+    impl super::writer::Output for Uncut {
+        fn len(&mut self) -> std::io::Result<u64> {
+            self.0.len()
+        }
+        fn set_len(&mut self, _: u64) -> std::io::Result<()> {
+            Err(std::io::Error::from_raw_os_error(22)) // EINVAL
+        }
+    }
+    let specs = specs();
+    let frames = signals(&specs);
+    let disk = Uncut(FillingDisk::new(&path, 500_000));
+    let mut rec = Recorder::with_output(&path, Box::new(disk), &meta(), specs).unwrap();
+    let mut tick = 0;
+    while !rec.failed() && tick < 20 * TICKS {
+        rec.record(tick, &frames[(tick % TICKS) as usize]);
+        tick += 1;
+    }
+    let e = rec.finish().unwrap_err();
+    assert!(matches!(e, RecordError::WriteUnsealed { .. }), "{e}");
+    assert!(e.to_string().contains("finalising it failed too"), "{e}");
+    // the complete chunks are still there for `recover`
+    let r = recover(&path, &dir.join("fixed.mcap")).unwrap();
+    assert!(!r.complete && r.messages > 0, "{r:?}");
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -11,15 +11,16 @@ use super::error::RecordError;
 use super::extras::{Extras, Publisher, Tee};
 use super::json;
 use super::queue::{FrameConsumer, Pop};
+use super::seal::{seal, Registry};
 use super::RecordMeta;
 use crate::port::PortType;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, McapError, WriteOptions};
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// Name of the MCAP metadata record holding [`RecordMeta`].
@@ -29,15 +30,58 @@ pub const META_NAME: &str = "pa-graph";
 /// it before.
 const CHUNK_SIZE: u64 = 1 << 20;
 
-/// Where the MCAP bytes go: the file, or (in tests) a writer that fails on purpose.
-pub(crate) trait Output: Write + Seek + Send {
+/// Where the MCAP bytes go: the file, or (in tests) a writer that fails on purpose. Read and
+/// cut only to [`seal`] a file whose writing failed.
+pub(crate) trait Output: Read + Write + Seek + Send {
     /// Size written so far (bytes).
     fn len(&mut self) -> std::io::Result<u64>;
+
+    /// Cuts (or extends) the file to `len` bytes.
+    fn set_len(&mut self, len: u64) -> std::io::Result<()>;
 }
 
 impl Output for File {
     fn len(&mut self) -> std::io::Result<u64> {
         Ok(self.metadata()?.len())
+    }
+
+    fn set_len(&mut self, len: u64) -> std::io::Result<()> {
+        File::set_len(self, len)
+    }
+}
+
+/// The output with the end of the bytes known to be in the file: on every successful flush (the
+/// MCAP writer flushes when a chunk closes, after its message indexes), everything written so far
+/// is in the file, so the file is complete up to there if a later write fails.
+struct Tracked {
+    inner: Box<dyn Output>,
+    /// Stream position.
+    pos: u64,
+    /// Furthest byte written.
+    end: u64,
+    /// `end` at the last successful flush.
+    flushed: Arc<AtomicU64>,
+}
+
+impl Write for Tracked {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.pos += n as u64;
+        self.end = self.end.max(self.pos);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()?;
+        self.flushed.store(self.end, Ordering::Relaxed);
+        Ok(())
+    }
+}
+
+impl Seek for Tracked {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        self.pos = self.inner.seek(to)?;
+        Ok(self.pos)
     }
 }
 
@@ -54,7 +98,11 @@ struct SinkChannel {
 /// An open recording file.
 pub(crate) struct Sink {
     path: PathBuf,
-    mcap: mcap::Writer<BufWriter<Box<dyn Output>>>,
+    mcap: mcap::Writer<BufWriter<Tracked>>,
+    /// End of the bytes known to be in the file (see [`Tracked`]).
+    flushed: Arc<AtomicU64>,
+    /// The schemas and channels, for [`seal`].
+    registry: Registry,
     channels: Vec<SinkChannel>,
     rate_hz: f64,
     /// A chunk is closed and flushed to the file on every tick that is a multiple of this (one
@@ -94,7 +142,14 @@ fn create_file(path: &Path) -> Result<File, RecordError> {
             return Err(RecordError::MissingFolder { path: path.to_path_buf(), folder: folder.to_path_buf() });
         }
     }
-    File::create(path).map_err(|source| RecordError::Create { path: path.to_path_buf(), source })
+    // read as well as write: a file whose writing fails is read back to be finalised (`seal`)
+    File::options()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(path)
+        .map_err(|source| RecordError::Create { path: path.to_path_buf(), source })
 }
 
 impl Sink {
@@ -119,13 +174,15 @@ impl Sink {
         extras: Extras,
         failed: Arc<AtomicBool>,
     ) -> Result<Self, RecordError> {
-        let file = output;
+        let flushed = Arc::new(AtomicU64::new(0));
+        let file = Tracked { inner: output, pos: 0, end: 0, flushed: flushed.clone() };
         let write_err = |source: McapError| RecordError::Write { path: path.to_path_buf(), source };
         let options = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_threads(0)
             .chunk_size(Some(CHUNK_SIZE));
         let mut mcap = options.create(BufWriter::new(file)).map_err(write_err)?;
+        let mut registry = Registry::default();
         let fields = BTreeMap::from([
             ("diagram".to_string(), meta.diagram.clone()),
             ("rate_hz".to_string(), format!("{:?}", meta.rate_hz)),
@@ -154,12 +211,12 @@ impl Sink {
                 t.channel(&spec.topic, &json::schema_name(spec.ty), &schema);
             }
             let schema_id =
-                mcap.add_schema(&json::schema_name(spec.ty), "jsonschema", schema.as_bytes()).map_err(write_err)?;
+                registry.schema(&mut mcap, &json::schema_name(spec.ty), schema.as_bytes()).map_err(write_err)?;
             let info = BTreeMap::from([
                 ("port_type".to_string(), spec.ty.to_string()),
                 ("every".to_string(), spec.every.to_string()),
             ]);
-            let id = mcap.add_channel(schema_id, &spec.topic, "json", &info).map_err(write_err)?;
+            let id = registry.channel(&mut mcap, schema_id, &spec.topic, info).map_err(write_err)?;
             channels.push(SinkChannel {
                 id,
                 topic: spec.topic.clone(),
@@ -177,9 +234,8 @@ impl Sink {
                 for t in &mut tees {
                     t.channel(&c.topic, &c.schema_name, &c.schema);
                 }
-                let schema_id =
-                    mcap.add_schema(&c.schema_name, "jsonschema", c.schema.as_bytes()).map_err(write_err)?;
-                ids.push(mcap.add_channel(schema_id, &c.topic, "json", &BTreeMap::new()).map_err(write_err)?);
+                let schema_id = registry.schema(&mut mcap, &c.schema_name, c.schema.as_bytes()).map_err(write_err)?;
+                ids.push(registry.channel(&mut mcap, schema_id, &c.topic, BTreeMap::new()).map_err(write_err)?);
             }
             let mut inputs = Vec::new();
             for topic in publisher.inputs() {
@@ -196,9 +252,14 @@ impl Sink {
             derived.push(Derived { publisher, sequences: vec![0; n], ids, inputs, first });
             first += n;
         }
+        // The header, metadata and attachments into the file: a file that cannot take them fails
+        // here, before tick 0, and a later failure keeps them.
+        mcap.flush().map_err(write_err)?;
         Ok(Self {
             path: path.to_path_buf(),
             mcap,
+            flushed,
+            registry,
             channels,
             rate_hz: meta.rate_hz,
             ticks_per_chunk: (meta.rate_hz.round() as u64).max(1),
@@ -301,26 +362,59 @@ impl Sink {
             }
         }
         match failure {
+            Some(RecordError::Write { source, .. }) => Err(self.seal(source)),
             Some(e) => {
-                let _ = self.close(); // best effort: the disk may have room for the summary
+                let _ = self.close();
                 Err(e)
             }
             None => self.close(),
         }
     }
 
-    /// Writes the summary and closes the file.
+    /// Writes the summary and closes the file; if that fails (the disk filled up with the last
+    /// chunk or the summary), seals it ([`sealed`]).
     fn close(mut self) -> Result<Written, RecordError> {
-        let path = self.path.clone();
-        self.mcap.finish().map_err(|source| RecordError::Write { path: path.clone(), source })?;
-        let io_err = |source: std::io::Error| RecordError::Write { path: path.clone(), source: McapError::Io(source) };
+        if let Err(source) = self.mcap.finish() {
+            return Err(self.seal(source));
+        }
         let mut buffered = self.mcap.into_inner();
-        buffered.flush().map_err(io_err)?;
-        let mut file = buffered.into_inner().map_err(|e| io_err(e.into_error()))?;
+        if let Err(e) = buffered.flush() {
+            return Err(sealed(self.path, &self.registry, &self.flushed, buffered, McapError::Io(e)));
+        }
+        let path = self.path;
+        let io_err = |source: std::io::Error| RecordError::Write { path: path.clone(), source: McapError::Io(source) };
+        let mut file = buffered.into_inner().map_err(|e| io_err(e.into_error()))?.inner;
         let bytes = file.len().map_err(io_err)?;
         if let Some((topic, tick)) = self.non_finite {
             return Err(RecordError::NonFinite { path, topic, tick });
         }
         Ok(Written { messages: self.messages, bytes })
+    }
+
+    /// After the write error `source`: [`sealed`].
+    fn seal(self, source: McapError) -> RecordError {
+        sealed(self.path, &self.registry, &self.flushed, self.mcap.into_inner(), source)
+    }
+}
+
+/// After the write error `source`: cuts the file `path` back to the last chunk written whole
+/// (`flushed`) and finalises it there ([`seal`]), so that it reads as is; the error says how much
+/// it holds or, if even that failed, why.
+fn sealed(
+    path: PathBuf,
+    registry: &Registry,
+    flushed: &AtomicU64,
+    buffered: BufWriter<Tracked>,
+    source: McapError,
+) -> RecordError {
+    let (mut tracked, _unwritten) = buffered.into_parts();
+    match seal(&mut *tracked.inner, flushed.load(Ordering::Relaxed), registry) {
+        Ok(s) => RecordError::WriteSealed {
+            path,
+            source,
+            kept_s: s.last_time_ns.map(|t| t as f64 / 1e9),
+            messages: s.messages,
+        },
+        Err(seal) => RecordError::WriteUnsealed { path, source, seal },
     }
 }
