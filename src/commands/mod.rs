@@ -37,9 +37,16 @@ pub fn show(e: &diagram::DiagramError, json: bool) -> String {
     if json {
         diagram::report::to_json(e).to_string()
     } else {
-        use std::io::IsTerminal;
-        diagram::report::render(e, std::io::stderr().is_terminal()).trim_end().to_string()
+        diagram::report::render(e, colour()).trim_end().to_string()
     }
+}
+
+/// Whether error reports are in colour: only when stderr is a terminal, and never when the
+/// `NO_COLOR` environment variable is set to a non-empty value (<https://no-color.org>).
+pub fn colour() -> bool {
+    use std::io::IsTerminal;
+    let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+    !no_color && std::io::stderr().is_terminal()
 }
 
 /// Refuses, before tick 0, a `plots:` section that `pa-graph plot` would refuse after the run.

@@ -5,6 +5,7 @@
 mod common;
 
 mod cli;
+mod colour;
 mod full_disk;
 mod interrupt;
 mod limits;
