@@ -11,7 +11,14 @@
 //! one tick at a time (every signal stored each tick, as when recording or
 //! when other blocks read them), and `Simulation::interpreted` (every block
 //! called through its trait: the engine before the compiled schedule).
+//!
+//! Measured as CPU time of the benchmark's thread (as issue #10 asks: on a shared machine
+//! wall time also counts the time other processes hold the core).
 
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+
+use cpu_time::ThreadCpu;
 use criterion::{criterion_group, criterion_main, Criterion};
 use pa_graph_engine::diagram::load_str;
 use pa_graph_engine::{Diagram, Simulation};
@@ -92,7 +99,7 @@ fn by_cores(ticks: u64, src: f64) -> f64 {
     g[0]
 }
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<ThreadCpu>) {
     // Both compute the same thing: check it once.
     let last_g = format!("g{}.y", UNITS - 1);
     let mut sim = engine();
@@ -110,7 +117,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(by_cores(black_box(TICKS), black_box(1.0))))
     });
     // Each diagram run starts from a freshly built simulation (not timed).
-    let timed = |b: &mut criterion::Bencher, make: fn() -> Simulation, step_by_step: bool| {
+    let timed = |b: &mut criterion::Bencher<ThreadCpu>, make: fn() -> Simulation, step_by_step: bool| {
         b.iter_batched(
             make,
             |mut sim| {
@@ -133,7 +140,7 @@ fn bench(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     // No HTML plots: they need system fonts, and the ratio is what the bench reports.
-    config = Criterion::default().without_plots();
+    config = Criterion::default().with_measurement(ThreadCpu::new()).without_plots();
     targets = bench
 }
 criterion_main!(benches);
