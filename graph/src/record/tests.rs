@@ -321,7 +321,11 @@ fn assert_sealed_prefix(path: &Path, failed_at: u64) -> f64 {
     let summary = mcap::read::Summary::read(&bytes).unwrap().expect("a summary");
     let stats = summary.stats.clone().expect("statistics");
     assert!(!summary.chunk_indexes.is_empty() && stats.chunk_count as usize == summary.chunk_indexes.len());
-    let counted = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).count() as u64;
+    let mut counted = 0u64;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        m.unwrap();
+        counted += 1;
+    }
     assert_eq!(stats.message_count, counted);
     let rec = read(path).unwrap();
     assert_eq!(rec.meta, meta());
