@@ -5,8 +5,10 @@
 //! # State machine
 //! - **run** (`mode` 0): `p_ref = p_d`, `v_ref = v_d`, `F_ref = F_d`, `hold = false`; with
 //!   `learn_in_contact`, `hold = true` until the tool first touches the surface
-//!   (`|F_c| >= touch_force`, latched; not the debounced `contact`, which a 2 N demonstration
-//!   under the detector's 3 N never sets): the person's
+//!   (`|F_c'| >= touch_force`, latched; not the debounced `contact`, which a 2 N demonstration
+//!   under the detector's 3 N never sets; `F_c'` is `F_c` low-passed with `touch_tau`, 0.05 s:
+//!   the raw `|F_c| >= 1 N` was passed in the air by 0.5 N of F/T noise, 0.5 s into the
+//!   approach, and learning started there): the person's
 //!   approach to the surface is not part of the demonstration (not in the paper). Learned, a
 //!   35 cm approach along y drags the oscillator of that axis to 0 rad/s, eq. (9) then picks it
 //!   and the demonstration on a door facing y is never learned (README: deviations).
@@ -54,7 +56,7 @@
 //! | `p_d` | in | `vec3` | m | yes | learned (rotated) reference position |
 //! | `v_d` | in | `vec3` | m/s | yes | learned (rotated) reference velocity |
 //! | `F_d` | in | `vec3` | N | yes | learned (rotated) desired force |
-//! | `F_c` | in | `vec3` | N | yes | measured contact force (the first touch ends the hold of `learn_in_contact`) |
+//! | `F_c` | in | `vec3` | N | yes | measured contact force (its low-pass' first touch ends the hold of `learn_in_contact`) |
 //! | `p_ref` | out | `vec3` | m | | position reference for the controller |
 //! | `v_ref` | out | `vec3` | m/s | | velocity reference |
 //! | `F_ref` | out | `vec3` | N | | force reference |
@@ -72,7 +74,8 @@
 //! | `approach_timeout` | 30 | s | a re-approach without contact for this long ends in the safe stop (> 0) |
 //! | `contact_timeout` | 0 | s | contact lost in run mode for longer than this: safe stop (0: never) |
 //! | `learn_in_contact` | false | | `hold` stays true in run mode until the first touch |
-//! | `touch_force` | 1 | N | `|F_c|` of the first touch |
+//! | `touch_force` | 1 | N | `|F_c'|` of the first touch |
+//! | `touch_tau` | 0.05 | s | time constant of the low-pass `F_c'` (0: the raw `F_c`) |
 
 use nalgebra::Vector3;
 use pa_graph_engine::{
@@ -182,8 +185,12 @@ pub struct TaskSupervisor {
     pub contact_timeout: f64,
     /// Learning and kappa held in run mode until the first touch.
     pub learn_in_contact: bool,
-    /// `|F_c|` of the first touch (N).
+    /// `|F_c'|` of the first touch (N).
     pub touch_force: f64,
+    /// Weight of this tick's `F_c` in the low-passed `F_c'` (`1 - exp(-dt / touch_tau)`; 1: raw).
+    pub touch_alpha: f64,
+    /// The low-passed contact force `F_c'` up to the previous tick (N).
+    pub f_touch: Vector3<f64>,
     /// The tool has touched the surface once.
     pub touched: bool,
     /// Current mode.
@@ -220,6 +227,8 @@ impl TaskSupervisor {
             contact_timeout: 0.0,
             learn_in_contact: false,
             touch_force: 1.0,
+            touch_alpha: 1.0,
+            f_touch: Vector3::zeros(),
             touched: false,
             mode: Mode::Run,
             lost_since: None,
@@ -323,15 +332,25 @@ impl TaskSupervisor {
         self.contact_timeout > 0.0 && !contact && self.lost_since.is_some_and(|t0| t - t0 > self.contact_timeout)
     }
 
-    /// The tool touches the surface: `|F_c| >= touch_force`.
+    /// `F_c'` with this tick's `F_c` (a first-order low-pass; a non-finite `F_c` is skipped).
+    fn touch_force_filtered(&self, u: &SupervisorInputs) -> Vector3<f64> {
+        if u.f_c.iter().all(|v| v.is_finite()) {
+            self.f_touch + (u.f_c - self.f_touch) * self.touch_alpha
+        } else {
+            self.f_touch
+        }
+    }
+
+    /// The tool touches the surface: `|F_c'| >= touch_force`.
     fn touches(&self, u: &SupervisorInputs) -> bool {
-        u.f_c.norm() >= self.touch_force
+        self.touch_force_filtered(u).norm() >= self.touch_force
     }
 
     /// Commits the transition of this tick.
     pub fn update(&mut self, t: f64, u: &SupervisorInputs) {
         self.touched |= self.touches(u);
         let (refs, n) = self.evaluate(t, u);
+        self.f_touch = self.touch_force_filtered(u);
         self.mode = refs.mode;
         self.n_held = n;
         if self.mode == Mode::Run {
@@ -375,8 +394,11 @@ params! {
         /// Hold learning and kappa in run mode until contact is seen for the first time (the
         /// approach to the surface is not demonstrated).
         learn_in_contact: bool = false, "";
-        /// `|F_c|` at which the tool first touches the surface (ends the hold of `learn_in_contact`).
+        /// `|F_c'|` at which the tool first touches the surface (ends the hold of `learn_in_contact`).
         touch_force: f64 = 1.0, "N";
+        /// Time constant of the low-pass `F_c'` the first touch sees (0: the raw `F_c`): F/T noise
+        /// of 0.5 N passed the raw `|F_c| >= 1 N` in the air.
+        touch_tau: f64 = 0.05, "s";
     }
 }
 
@@ -402,6 +424,8 @@ impl BlockKind for TaskSupervisorBlock {
         core.contact_timeout = check::non_negative("contact_timeout", p.contact_timeout)?;
         core.learn_in_contact = p.learn_in_contact;
         core.touch_force = check::non_negative("touch_force", p.touch_force)?;
+        let tau = check::non_negative("touch_tau", p.touch_tau)?;
+        core.touch_alpha = if tau > 0.0 { 1.0 - (-_ctx.dt / tau).exp() } else { 1.0 };
         Ok(Self { core })
     }
 }
@@ -515,9 +539,26 @@ mod tests {
         assert!(h.bool("hold"), "approaching: held");
         assert_eq!(h.f64("mode"), 0.0);
         assert_eq!(h.vec3("p_ref"), Vector3::new(0.5, 0.0, 0.1));
-        // A 2 N touch, before (and without) the debounced contact: released in that tick.
-        h.set_vec3("F_c", Vector3::new(0.0, 0.0, 2.0)).tick();
-        assert!(!h.bool("hold"), "released in the tick the tool touches");
+        // Sensor noise in the air (spikes of 1.5 N, above touch_force, around zero): still held.
+        for k in 0..500 {
+            let s = if (k * 7919) % 13 < 6 { 1.5 } else { -1.5 };
+            h.set_vec3("F_c", Vector3::new(0.3 * s, -0.2 * s, s)).tick();
+            assert!(h.bool("hold"), "noise released the hold at tick {k}");
+        }
+        h.set_vec3("F_c", Vector3::zeros()).run(200);
+        assert!(h.bool("hold"));
+        // A 2 N touch, before (and without) the debounced contact: released as soon as the
+        // low-passed force reaches 1 N (tau ln 2 = 35 ms), long before the 0.8 s debounce.
+        let mut released = None;
+        for k in 0..200 {
+            h.set_vec3("F_c", Vector3::new(0.0, 0.0, 2.0)).tick();
+            if !h.bool("hold") {
+                released = Some(k);
+                break;
+            }
+        }
+        let k = released.expect("a 2 N touch releases the hold");
+        assert!((30..=40).contains(&k), "released {k} ticks after the touch");
         h.set_vec3("F_c", Vector3::zeros()).run(100);
         assert!(!h.bool("hold"), "a later loss of contact does not hold again");
         // Without the option, never held in run mode.
