@@ -64,9 +64,16 @@
 //!   terms follow `p`, `p_d` follows `g`, eq. (4)'s tracking error vanished without any pattern
 //!   learned, and kappa reached 1 before the demonstration (the sweep's noise scenarios).
 //!
-//! With `latch_g` (the default) `g` is the input's value at the first step out of `hold` and is
-//! then held: the weights carry where the pattern is, and only a learned pattern brings `p_d`
-//! onto `p`. `latch_g = false` is the printed form.
+//! With `latch_g` (the default) `g` is the demonstrated position `p` at the first step out of
+//! `hold` (the tool where the demonstration starts, on the surface) and is then held: the
+//! weights carry where the pattern is relative to it, and only a learned pattern brings `p_d`
+//! onto `p`; the `g` input is not read. `latch_g = false` is the printed form (the input at
+//! every tick). Why `p` and not the input's value then: in `diagrams/fig2.yaml` the
+//! oscillators are held with the DMP until the first touch, so at the first step out of `hold`
+//! their DC terms are still 0 (they start at their first learning sample, one tick later): a
+//! `g` latched from the input was the base frame's origin, 0.6 m from the tool, `p_d` ran
+//! towards it for the first second of every demonstration (the figure-4 path drew a line
+//! towards (0, 0)) and the weights had to carry that offset.
 //!
 //! # The RLS is not what is slow after a grab (measured)
 //! Eq. (13) runs at `kappa = 1` too (only the error (14) is gated), so `P_j` stays at its
@@ -95,7 +102,7 @@
 //! |---|---|---|---|---|
 //! | `Omega` | in | f64 | rad/s | fundamental frequency (from `frequency_extractor`) |
 //! | `p` | in | vec3 | m | demonstrated position |
-//! | `g` | in | vec3 | m | anchor (from `afo_bank.alpha0`; with `latch_g` its first value out of `hold`) |
+//! | `g` | in | vec3 | m | anchor (from `afo_bank.alpha0`; not read with `latch_g`, whose anchor is `p` at the first step out of `hold`) |
 //! | `kappa` | in | f64 | 1 | automation level; learning weighted by `1 - kappa` |
 //! | `hold` | in | bool | | freeze phase, state and weights |
 //! | `p_d` | out | vec3 | m | DMP position |
@@ -150,7 +157,7 @@ pub struct DmpConfig {
     pub max_step: f64,
     /// Frequency at which `lambda` is the forgetting per tick, rad/s (0: per tick at any `Omega`).
     pub omega_ref: f64,
-    /// The anchor `g` is the input's value at the first step out of `hold`, then held.
+    /// The anchor `g` is `p` at the first step out of `hold`, then held (the input unread).
     pub latch_g: bool,
 }
 
@@ -238,7 +245,7 @@ impl PeriodicDmp {
             return;
         }
         let omega = if omega > 0.0 && omega.is_finite() { omega } else { 0.0 };
-        let g = if self.cfg.latch_g { *self.anchor.get_or_insert([g[0], g[1], g[2]]) } else { [g[0], g[1], g[2]] };
+        let g = if self.cfg.latch_g { *self.anchor.get_or_insert([p[0], p[1], p[2]]) } else { [g[0], g[1], g[2]] };
         self.learn(omega, p, &g, kappa);
         self.integrate(dt, omega, &g);
         self.omega = omega;
@@ -377,8 +384,8 @@ params! {
         /// `lambda^(Omega / omega_ref)` per tick at any other: a memory of a fixed fraction of
         /// a period (a third at 0.999 and 1 kHz), not of a fixed time. 0: per tick (printed form).
         omega_ref: f64 = TAU / 3.0, "rad/s";
-        /// The anchor `g` of eqs. (10), (15) is the input's value at the first step out of
-        /// `hold` and is then held (module docs); false: the input at every tick.
+        /// The anchor `g` of eqs. (10), (15) is the demonstrated position `p` at the first step
+        /// out of `hold` and is then held (module docs); false: the input `g` at every tick.
         latch_g: bool = true, "";
     }
 }
@@ -611,6 +618,39 @@ mod tests {
     }
 
     #[test]
+    fn the_latched_anchor_is_where_the_demonstration_starts_not_an_unset_input() {
+        // fig2.yaml's oscillators start one tick after the DMP leaves `hold`: their DC terms read
+        // 0 then. The anchor latched from that input pulled p_d towards the origin; from `p` the
+        // DMP stays at the tool (no pattern learned yet, nothing to move it).
+        let mut c = core();
+        let tool = [0.6, 0.05, 0.3];
+        run_hold_then(&mut c, &tool);
+        let still = (Vector3::from(c.p_d()) - Vector3::from(tool)).norm();
+        let mut printed = PeriodicDmpBlock::build(
+            PeriodicDmpParams { latch_g: false, ..Default::default() },
+            &BuildCtx::new(DT, "."),
+        )
+        .map(|b| b.core)
+        .unwrap();
+        run_hold_then(&mut printed, &tool);
+        let pulled = (Vector3::from(printed.p_d()) - Vector3::from(tool)).norm();
+        eprintln!(
+            "p_d 0.3 s after the touch: {:.2} mm from the tool latched, {:.0} mm printed",
+            still * 1e3,
+            pulled * 1e3
+        );
+        assert!(still < 1e-3, "latched anchor: p_d {still} m from the still tool");
+        assert!(pulled > 0.1, "the case: an anchor at 0 pulls p_d away ({pulled} m)");
+    }
+
+    /// 0.1 s in `hold` at a still tool, then 0.3 s out of it, the anchor input at 0 throughout.
+    fn run_hold_then(c: &mut PeriodicDmp, tool: &[f64; 3]) {
+        for k in 0..400 {
+            c.step(DT, W, tool, &[0.0; 3], 0.0, k < 100);
+        }
+    }
+
+    #[test]
     fn hold_freezes_phase_state_and_weights() {
         let mut c = core();
         run(&mut c, 0.0, 6.0, W, circle, 0.0, false);
@@ -649,7 +689,9 @@ mod tests {
         // For the circle, eq. (15) is f_s(Phi) = r (a_y beta_y - 1) cos Phi - r a_y sin Phi on x,
         // an amplitude of 10.1. Smooth kernels (h = 2.5 N) make the mixture close to it everywhere
         // (kernel smoothing bias ~1 %), except near the learning front where the weights froze.
-        let p = PeriodicDmpParams { h: 75.0, ..Default::default() };
+        // The anchor is the circle's centre G (the input, `latch_g` off): eq. (15)'s forcing is
+        // relative to it (latched at the circle's first point it has a constant a_y beta_y r more).
+        let p = PeriodicDmpParams { h: 75.0, latch_g: false, ..Default::default() };
         let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
         // The learning front: learning runs 0.1 s (the filter's half window) behind the phase,
         // and the kernels within 0.5 rad of it (4 kernel widths at h = 75) were still being
