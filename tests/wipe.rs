@@ -94,7 +94,8 @@ fn experiment_1_learns_takes_over_and_adapts_to_the_rotated_surface() {
         "figure-8: kappa 0.99 after {:.2} periods, Omega {omega_8:.4} (fundamental {w_eight:.4})",
         (t_8 - t_grab) / T_EIGHT
     );
-    assert!(t_8 - t_grab <= 6.0 * T_EIGHT);
+    // 6 periods until the DMP's anchor was held (4.45 then); issue #9 asks for 4 (not reached)
+    assert!(t_8 - t_grab <= 5.0 * T_EIGHT);
     assert!((omega_8 - w_eight).abs() / w_eight < 0.03);
 
     // The pause keeps kappa and everything learned: frozen bit for bit while the task is held.
