@@ -77,6 +77,7 @@
 //! | `touch_force` | 1 | N | `|F_c'|` of the first touch |
 //! | `touch_tau` | 0.05 | s | time constant of the low-pass `F_c'` (0: the raw `F_c`) |
 
+use crate::math::lowpass;
 use nalgebra::Vector3;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -335,7 +336,7 @@ impl TaskSupervisor {
     /// `F_c'` with this tick's `F_c` (a first-order low-pass; a non-finite `F_c` is skipped).
     fn touch_force_filtered(&self, u: &SupervisorInputs) -> Vector3<f64> {
         if u.f_c.iter().all(|v| v.is_finite()) {
-            self.f_touch + (u.f_c - self.f_touch) * self.touch_alpha
+            lowpass::step(self.f_touch, u.f_c, self.touch_alpha)
         } else {
             self.f_touch
         }
@@ -425,7 +426,7 @@ impl BlockKind for TaskSupervisorBlock {
         core.learn_in_contact = p.learn_in_contact;
         core.touch_force = check::non_negative("touch_force", p.touch_force)?;
         let tau = check::non_negative("touch_tau", p.touch_tau)?;
-        core.touch_alpha = if tau > 0.0 { 1.0 - (-_ctx.dt / tau).exp() } else { 1.0 };
+        core.touch_alpha = if tau > 0.0 { lowpass::weight(_ctx.dt, tau) } else { 1.0 };
         Ok(Self { core })
     }
 }

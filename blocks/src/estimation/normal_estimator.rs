@@ -79,6 +79,7 @@
 //! `n_init = [0, 0, -1]`.
 
 use super::rotation::{min_rotation, task_frame};
+use crate::math::lowpass;
 use nalgebra::{Matrix3, Vector3};
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -157,7 +158,7 @@ impl NormalEstimator {
         // after a lift-off, and the loss of contact was never seen (issue #9, class 2).
         if self.cfg.force_tau > 0.0 {
             if f_c.iter().all(|x| x.is_finite()) {
-                self.f_filt += (f_c - self.f_filt) * (1.0 - (-dt / self.cfg.force_tau).exp());
+                self.f_filt = lowpass::step(self.f_filt, *f_c, lowpass::weight(dt, self.cfg.force_tau));
             }
         } else {
             self.f_filt = *f_c;

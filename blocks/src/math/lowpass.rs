@@ -16,12 +16,35 @@
 //!
 //! Equations: `y[k] = x[k]`, `x[k+1] = x[k] + a (u[k] - x[k])`,
 //! `a = 1 - e^{-dt/tau}`, `x[0] = initial`.
+//!
+//! The same filter written inside other blocks (the person's felt force in `operator`, the
+//! supervisor's first touch, the normal estimator's contact force) uses the pure helpers
+//! [`weight`] and [`step`], one formula for all.
 
 use super::signal_type::{signal_type, Family, ScalarOrList};
 use pa_graph_engine::kernel::{Code, Lowered};
 use pa_graph_engine::{
     params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
 };
+
+/// The weight `a = 1 - e^{-dt/tau}` of one tick's input in a first-order low-pass of time
+/// constant `tau` (s, > 0) at tick period `dt` (s): the exact discretisation for an input
+/// held over the tick. Compute it once (at build), not per tick. (The [`Lowpass`] block core
+/// computes the same weight as `-expm1(-dt/tau)`, which can differ in the last bit; each keeps
+/// its own so that recordings stay bit-identical.)
+pub fn weight(dt: f64, tau: f64) -> f64 {
+    1.0 - (-dt / tau).exp()
+}
+
+/// One step of the first-order low-pass: `x + (u - x) a`, for `f64` or a vector (element-wise),
+/// with `a` from [`weight`].
+#[inline]
+pub fn step<T>(x: T, u: T, a: f64) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f64, Output = T>,
+{
+    x + (u - x) * a
+}
 
 /// The pure core: element-wise first-order low-pass filters.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,7 +64,7 @@ impl Lowpass {
     /// `x[k+1] = x[k] + a (u[k] - x[k])`.
     pub fn update(&mut self, u: &[f64]) {
         for ((x, a), u) in self.x.iter_mut().zip(&self.a).zip(u) {
-            *x += a * (u - *x);
+            *x = step(*x, *u, *a);
         }
     }
 }
@@ -149,6 +172,32 @@ mod tests {
                 let want = u + (2.0 - u) * (-t / tau).exp();
                 assert!((y[i] - want).abs() < 1e-12, "tick {k}, element {i}: {} vs {want}", y[i]);
             }
+        }
+    }
+
+    #[test]
+    fn the_shared_step_is_the_filter_written_inline() {
+        // The helpers reproduce the inline form `x += (u - x) (1 - exp(-dt / tau))` bit for
+        // bit, on scalars and on vectors, and converge to a held input as the exact filter.
+        let (dt, tau) = (0.001, 0.05);
+        let a = weight(dt, tau);
+        assert_eq!(a.to_bits(), (1.0 - (-dt / tau).exp()).to_bits());
+        let (mut x, mut inline) = (0.3_f64, 0.3_f64);
+        let (mut v, mut v_inline) = (nalgebra::Vector3::new(1.0, -2.0, 0.5), nalgebra::Vector3::new(1.0, -2.0, 0.5));
+        for k in 0..3000 {
+            let u = (k as f64 * 0.0137).sin() * 7.0 + 10.0;
+            let w = nalgebra::Vector3::new(u, -u, 0.25 * u);
+            x = step(x, u, a);
+            inline += (u - inline) * (1.0 - (-dt / tau).exp());
+            v = step(v, w, a);
+            v_inline += (w - v_inline) * (1.0 - (-dt / tau).exp());
+            assert_eq!(x.to_bits(), inline.to_bits(), "tick {k}");
+            assert_eq!(v, v_inline, "tick {k}");
+        }
+        let mut y = 0.0;
+        for k in 1..=200 {
+            y = step(y, 1.0, a);
+            assert!((y - (1.0 - (-(k as f64) * dt / tau).exp())).abs() < 1e-12);
         }
     }
 

@@ -134,6 +134,7 @@ pub mod script;
 use self::pattern::PlaneFrame;
 use self::script::{Center, Demonstrate, Step};
 use super::ft_sensor::Gaussian;
+use crate::math::lowpass;
 use nalgebra::{UnitQuaternion, Vector3};
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -262,6 +263,8 @@ pub struct Operator {
     tremor: Vector3<f64>,
     tremor_std: f64,
     tremor_a: f64,
+    /// Weight of one tick's felt force in `f_feel` ([`lowpass::weight`] of `feel_tau`).
+    feel_a: f64,
 }
 
 fn center_point(d: &Demonstrate, f: &PlaneFrame) -> Vector3<f64> {
@@ -294,7 +297,8 @@ impl Operator {
             f_feel: 0.0,
         };
         let tremor_a = (-std::f64::consts::TAU * tremor_hz * dt).exp();
-        Self { hand, steps, st, started: false, gauss, tremor, tremor_std, tremor_a }
+        let feel_a = lowpass::weight(dt, hand.feel_tau);
+        Self { hand, steps, st, started: false, gauss, tremor, tremor_std, tremor_a, feel_a }
     }
 
     /// Index of the current step (`steps.len()` after the script).
@@ -439,14 +443,15 @@ impl Operator {
         self.eval(&self.current(t, s), t, s).action
     }
 
-    /// Advances the person from `t` to `t + dt`.
+    /// Advances the person from `t` to `t + dt` (`dt` the tick period given to [`Operator::new`]:
+    /// the felt force's weight is computed there).
     pub fn update(&mut self, t: f64, dt: f64, s: &Senses) {
         let mut st = self.current(t, s);
         self.started = true;
         let ev = self.eval(&st, t, s);
         let h = self.hand;
         // The felt force the person notices contact on (exact first-order step over dt).
-        st.f_feel += (ev.f_felt - st.f_feel) * (1.0 - (-dt / h.feel_tau).exp());
+        st.f_feel = lowpass::step(st.f_feel, ev.f_felt, self.feel_a);
         if ev.hands_on {
             let e = ev.f_target - ev.f_felt;
             if !st.engaged && st.f_feel >= h.contact_force {
