@@ -53,6 +53,23 @@ groups:
     p
 }
 
+/// The demonstration's start as the probe takes it (src/commands/sweep/probe.rs), from the
+/// recording: the first sample in the person's phase 1 whose intended point is not held (it
+/// differs from the next sample's, in phase 1, and from the previous one's if that is in phase 1).
+fn demo_start(r: &Run) -> f64 {
+    let (phase, target) = (r.s("/operator/phase"), r.s("/operator/target"));
+    assert_eq!(phase.times, target.times);
+    let n = phase.times.len();
+    (0..n.saturating_sub(1))
+        .find(|&i| {
+            let moving_on = phase.values[i + 1][0] == 1.0 && target.values[i + 1] != target.values[i];
+            let held_before = i > 0 && phase.values[i - 1][0] == 1.0 && target.values[i - 1] == target.values[i];
+            phase.values[i][0] == 1.0 && moving_on && !held_before
+        })
+        .map(|i| phase.times[i])
+        .expect("a demonstration")
+}
+
 fn rows(path: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(path).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
 }
@@ -116,7 +133,9 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
     let r = Run { rec: record::read(&a.join("ellipse_seed1.mcap")).unwrap() };
     let period = 3.5;
     let end = *r.s("/kappa/kappa").times.last().unwrap();
-    let t_demo = r.first("/operator/phase", 0.0, |p| p == 1.0).unwrap();
+    let t_demo = demo_start(&r);
+    // Without a hold before it, the demonstration starts with phase 1 (as tests/wipe.rs takes it).
+    assert_eq!(Some(t_demo), r.first("/operator/phase", 0.0, |p| p == 1.0));
     let t_alone = r.first("/operator/phase", t_demo, |p| p == 2.0).unwrap();
     let t_99 = r.first("/kappa/kappa", t_demo, |k| k >= 0.99).unwrap();
     let w = TAU / period;
@@ -125,8 +144,13 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
         .iter()
         .map(|&t| 100.0 * (r.f("/frequency/Omega", t) - w).abs() / w)
         .fold(0.0, f64::max);
-    let demonstrated = r.points("/operator/target", t_alone - 2.0 * period, t_alone);
-    let path = path_rms(&r.points("/robot/p", t_alone + 1.0, end), &demonstrated) * 1e3;
+    // The robot alone against the tool's demonstrated path, and against the person's intended path.
+    let alone = r.points("/robot/p", t_alone + 1.0, end);
+    let demonstrated = r.points("/robot/p", t_alone - 2.0 * period, t_alone);
+    let intended = r.points("/operator/target", t_alone - 2.0 * period, t_alone);
+    let path = path_rms(&alone, &demonstrated) * 1e3;
+    let path_target = path_rms(&alone, &intended) * 1e3;
+    let demo_lag = path_rms(&demonstrated, &intended) * 1e3;
     // The probe judges the true contact force (`robot.F_contact`, the sensor's `ft.F_c`
     // without its 0.1 N noise), sampled like the recording: the figures agree to rounding.
     let ts = r.times("/robot/F_contact", t_alone + 1.0, end);
@@ -146,6 +170,8 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
     close("periods_to_kappa99", (t_99 - t_demo) / period, 1e-9);
     close("omega_err_pct", omega_err, 1e-9);
     close("path_mm", path, 1e-9);
+    close("path_target_mm", path_target, 1e-9);
+    close("demo_lag_mm", demo_lag, 1e-9);
     close("force_rms", force, 1e-9);
     let _ = mean;
 }
@@ -163,6 +189,22 @@ fn envelope_ci_subset_passes() {
     let failed: Vec<&str> =
         table.iter().filter(|r| !r["pass"].as_bool().unwrap()).map(|r| r["scenario"].as_str().unwrap()).collect();
     assert!(failed.is_empty() && out.status.success(), "failing: {failed:?}");
+
+    // A person holding the tool still (a `grab` step, phase 1) for 3 s before demonstrating:
+    // the demonstration, and its periods, start with the motion, not with the hold.
+    let hold = "hold_still_3.0s";
+    if let Some(row) = table.iter().find(|r| r["scenario"] == hold) {
+        let r = Run { rec: record::read(&dir.path().join(format!("{hold}.mcap"))).unwrap() };
+        let t_hold = r.first("/operator/phase", 0.0, |p| p == 1.0).unwrap();
+        let t_demo = metric(row, "t_demo").unwrap();
+        eprintln!("{hold}: hold from {t_hold:.3} s, demonstration from {t_demo:.3} s");
+        assert!((t_demo - demo_start(&r)).abs() < 1e-9, "{t_demo} vs the recording's {}", demo_start(&r));
+        assert!(
+            (t_demo - t_hold - 3.0).abs() <= 0.0105,
+            "the demonstration starts {} s after the hold",
+            t_demo - t_hold
+        );
+    }
 }
 
 /// Names of the CI subset: one or two per class that passes (the `grab` class has none yet;

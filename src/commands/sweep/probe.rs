@@ -7,6 +7,29 @@
 //! rate (every 10th tick), with buffers sized at start-up. The normal force is the true
 //! contact force `robot.F_contact` (the sensor's `ft.F_c` without its noise: with a noisy
 //! sensor the criteria judge what the tool does, not what the sensor reads).
+//!
+//! # The demonstration's start
+//! `t_demo`, from which the first demonstration's periods are counted (`periods_to_kappa99`,
+//! `omega_err_pct` from 5 periods on, the demonstrated force from 2 periods on), is when the
+//! person starts to *move*: the first sample in the person's phase 1 whose intended point
+//! `operator.target` is not held, that is differs from the next sample's (in phase 1) and from
+//! the previous sample's if that one is in phase 1 too. A `grab` step (phase 1 as well) holds
+//! the intended point still: a person holding the tool still
+//! in contact for 6 s before demonstrating (`hold_still_6.0s`) has demonstrated nothing yet
+//! (the paper counts "periods of demonstration", Section III). Without such a hold this is the
+//! first sample of phase 1, as `tests/wipe.rs` and `tests/variants.rs` take it (the target
+//! moves from the demonstration's first tick on).
+//!
+//! # The path the robot is judged against
+//! `path_mm` is the robot's autonomous path against the path the tool followed during the last
+//! two demonstrated periods (`robot.p`): the demonstrated trajectory `p` the DMP learns
+//! (eq. (15)) and that `p'_d` approximates (Section II; Fig. 4a overlays them). The simulated
+//! person's *intended* path (`operator.target`) is not what the robot was shown: the hand, a
+//! spring-damper, lags it by an amount that grows with speed and load (4.7 mm from the
+//! intended circle on the 2 s circle, 4.2 mm on the far table's ellipse and the 2.5 s
+//! figure-8), which the robot can neither see nor correct. `path_target_mm` reports the
+//! robot against the intended path too (the figure `tests/wipe.rs` checks), `demo_lag_mm`
+//! the demonstrated path against the intended one.
 
 use nalgebra::Vector3;
 use pa_graph_engine::Simulation;
@@ -30,12 +53,12 @@ pub trait Probe {
 }
 
 /// Every metric [`PaperProbe`] reports, in table order, with what it measures.
-pub const METRICS: [(&str, &str); 25] = [
-    ("t_demo", "s: start of the first demonstration (phase 1)"),
+pub const METRICS: [(&str, &str); 27] = [
+    ("t_demo", "s: start of the first demonstration: the person's first motion in phase 1 (module docs)"),
     ("periods_to_kappa99", "kappa rising through 0.99 after the demonstration's start, in periods"),
     ("omega_err_pct", "%: worst |Omega - 2 pi / period| from 5 periods on to the end of the first autonomous phase"),
     ("alone_s", "s: length of the judged autonomous window (let-go + 1 s to its end)"),
-    ("path_mm", "mm RMS: autonomous tip path from the last two demonstrated periods' target"),
+    ("path_mm", "mm RMS: autonomous tip path from the tool's path over the last two demonstrated periods"),
     ("force_rms", "N RMS: -F_c.n - F_d.n while alone"),
     ("force_mean_diff", "N: |mean -F_c.n alone - mean during the demonstration (from 2 periods on)|"),
     ("fh_err", "N RMS: estimated against true operator force, whole run"),
@@ -56,6 +79,8 @@ pub const METRICS: [(&str, &str); 25] = [
     ("limit_hits", "samples with a joint at its limit"),
     ("omega_final_err_pct", "%: |Omega - 2 pi / period| of the last pattern at the end"),
     ("kappa_before_demo", "max kappa before the demonstration starts (a takeover with nothing learned)"),
+    ("path_target_mm", "mm RMS: autonomous tip path from the person's intended path (target) over the same periods"),
+    ("demo_lag_mm", "mm RMS: the demonstrated tool path from the person's intended path (the hand's own lag)"),
 ];
 
 /// Samples per second the probe looks at (every 10th tick at 1 kHz, as the recording).
@@ -148,6 +173,16 @@ fn distance_to_path(p: &Vector3<f64>, path: &[Vector3<f64>]) -> f64 {
     best
 }
 
+/// What the demonstration's start is decided on, one sample late (module docs).
+#[derive(Clone, Copy)]
+struct Sample {
+    t: f64,
+    target: Vector3<f64>,
+    phase: f64,
+    kappa: f64,
+    p: Vector3<f64>,
+}
+
 /// The paper's claims, measured online (see [`METRICS`]).
 pub struct PaperProbe {
     s: Slots,
@@ -167,19 +202,28 @@ pub struct PaperProbe {
     below_99: bool,
     /// Largest kappa before the demonstration starts.
     kappa_before_demo: f64,
+    /// While the demonstration's start is looked for: the previous sample, the target and
+    /// phase of the one before it, and the largest kappa before the previous sample.
+    prev: Option<Sample>,
+    prev2: Option<(Vector3<f64>, f64)>,
+    kappa_before_prev: f64,
     t_pause: Option<f64>,
     t_lost: Option<f64>,
     t_contact: Option<f64>,
     first_contact: bool,
     was_contact: bool,
-    // the last two demonstrated periods of the target, a ring
+    // the last two demonstrated periods of the tool's path and of the target, rings
     ring: Vec<Vector3<f64>>,
+    ring_target: Vec<Vector3<f64>>,
     ring_next: usize,
     ring_full: bool,
     demo_path: Vec<Vector3<f64>>,
+    demo_target: Vec<Vector3<f64>>,
     // accumulators
     omega_err: Option<f64>,
     path: Acc,
+    path_target: Acc,
+    demo_lag: Option<f64>,
     force: Acc,
     press_alone: Acc,
     press_demo: Acc,
@@ -239,17 +283,24 @@ impl PaperProbe {
             t_99: None,
             below_99: false,
             kappa_before_demo: 0.0,
+            prev: None,
+            prev2: None,
+            kappa_before_prev: 0.0,
             t_pause: None,
             t_lost: None,
             t_contact: None,
             first_contact: false,
             was_contact: false,
             ring: vec![Vector3::zeros(); ring_len],
+            ring_target: vec![Vector3::zeros(); ring_len],
             ring_next: 0,
             ring_full: false,
             demo_path: Vec::with_capacity(ring_len),
+            demo_target: Vec::with_capacity(ring_len),
             omega_err: None,
             path: Acc::default(),
+            path_target: Acc::default(),
+            demo_lag: None,
             force: Acc::default(),
             press_alone: Acc::default(),
             press_demo: Acc::default(),
@@ -288,15 +339,33 @@ impl PaperProbe {
             self.limit_hits += 1;
         }
 
-        // The script's events.
-        if self.t_demo.is_none() && phase == 1.0 {
-            self.t_demo = Some(t);
+        // The script's events. The demonstration starts at the sample before the intended
+        // point first moves in phase 1 (module docs): that sample's target and tip start the
+        // rings, and kappa before it is the largest before the demonstration.
+        if self.t_demo.is_none() {
+            if let Some(s) = self.prev {
+                // `s`, the previous sample, moves: in phase 1, its target differs from this
+                // sample's (in phase 1) and from the one before it (if that was in phase 1).
+                let held_before = self.prev2.is_some_and(|(tg, ph)| ph == 1.0 && tg == s.target);
+                if s.phase == 1.0 && phase == 1.0 && target != s.target && !held_before {
+                    self.t_demo = Some(s.t);
+                    self.kappa_before_demo = self.kappa_before_prev;
+                    self.below_99 |= s.kappa < 0.99;
+                    self.push_ring(s.p, s.target);
+                }
+            }
+            if self.t_demo.is_none() {
+                if let Some(s) = self.prev {
+                    self.kappa_before_prev = self.kappa_before_prev.max(s.kappa);
+                    self.prev2 = Some((s.target, s.phase));
+                }
+                self.kappa_before_demo = self.kappa_before_prev.max(kappa);
+                self.prev = Some(Sample { t, target, phase, kappa, p });
+            }
         }
-        // The demonstrated target up to and including the let-go's sample.
+        // The demonstrated tool path and target up to and including the let-go's sample.
         if self.t_demo.is_some() && self.t_alone.is_none() {
-            self.ring[self.ring_next] = target;
-            self.ring_next = (self.ring_next + 1) % self.ring.len();
-            self.ring_full |= self.ring_next == 0;
+            self.push_ring(p, target);
         }
         if self.t_demo.is_some() && self.t_alone.is_none() && phase == 2.0 {
             self.t_alone = Some(t);
@@ -313,9 +382,6 @@ impl PaperProbe {
         }
 
         // The first demonstration and the autonomous phase after it.
-        if self.t_demo.is_none() {
-            self.kappa_before_demo = self.kappa_before_demo.max(kappa);
-        }
         if let Some(t_demo) = self.t_demo {
             // A rise through 0.99: a kappa already at 1 when the demonstration starts (risen
             // during the approach, nothing learned) is not a takeover.
@@ -334,6 +400,7 @@ impl PaperProbe {
             if t >= t_alone + 1.0 {
                 if !self.demo_path.is_empty() {
                     self.path.add(distance_to_path(&p, &self.demo_path));
+                    self.path_target.add(distance_to_path(&p, &self.demo_target));
                 }
                 self.force.add(press - desired);
                 self.press_alone.add(press);
@@ -394,14 +461,28 @@ impl PaperProbe {
         self.was_contact = contact;
     }
 
-    /// The ring's last two periods, oldest first.
+    /// One demonstrated sample of the tool's path and the intended point into the rings.
+    fn push_ring(&mut self, p: Vector3<f64>, target: Vector3<f64>) {
+        self.ring[self.ring_next] = p;
+        self.ring_target[self.ring_next] = target;
+        self.ring_next = (self.ring_next + 1) % self.ring.len();
+        self.ring_full |= self.ring_next == 0;
+    }
+
+    /// The rings' last two periods, oldest first, and the demonstration's own lag.
     fn freeze_demo_path(&mut self) {
         let n = self.ring.len();
-        if self.ring_full {
-            self.demo_path.extend((0..n).map(|i| self.ring[(self.ring_next + i) % n]));
-        } else {
-            self.demo_path.extend_from_slice(&self.ring[..self.ring_next]);
+        let (start, len) = if self.ring_full { (self.ring_next, n) } else { (0, self.ring_next) };
+        for i in 0..len {
+            let k = (start + i) % n;
+            self.demo_path.push(self.ring[k]);
+            self.demo_target.push(self.ring_target[k]);
         }
+        let mut lag = Acc::default();
+        for q in &self.demo_path {
+            lag.add(distance_to_path(q, &self.demo_target));
+        }
+        self.demo_lag = lag.rms().map(|m| m * 1e3);
     }
 }
 
@@ -458,6 +539,8 @@ impl Probe for PaperProbe {
             Some(self.limit_hits as f64),
             Some(100.0 * (self.last_omega - w_last).abs() / w_last),
             Some(self.kappa_before_demo),
+            self.path_target.rms().map(|m| m * 1e3),
+            self.demo_lag,
         ];
         METRICS.iter().zip(values).map(|(&(name, _), value)| MetricValue { name, value }).collect()
     }
