@@ -3,7 +3,8 @@
 # hold still, let go early or grab hard. Every scenario is diagrams/wipe.yaml (or
 # rotating_surface.yaml) with `--set` overrides only, judged by the paper's claims with the
 # thresholds of tests/wipe.rs and tests/rotating_surface.rs (src/commands/sweep/probe.rs
-# lists the metrics). Run: pa-graph sweep diagrams/sweeps/envelope.yaml
+# lists the metrics; the first demonstration's periods count from the person's first motion,
+# after any hold). Run: pa-graph sweep diagrams/sweeps/envelope.yaml
 name: envelope
 diagram: ../wipe.yaml
 duration: 60.0
@@ -23,6 +24,9 @@ criteria:
     - {metric: periods_to_kappa99, max: 8}
     - {metric: omega_err_pct, max: 3}
     - {metric: alone_s, min: 5}
+    # the robot alone against the tool's demonstrated path (robot.p, what the DMP learned), not
+    # the simulated person's intended path, which its hand lags by up to 4.7 mm on fast or far
+    # patterns (path_target_mm and demo_lag_mm report both; src/commands/sweep/probe.rs)
     - {metric: path_mm, max: 5}
     - {metric: force_rms, max: 1}
     - {metric: force_mean_diff, max: 1}
