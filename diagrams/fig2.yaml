@@ -73,7 +73,10 @@ blocks:
     kind: afo_bank
     inputs: {p: plane.p_s, kappa: kappa.kappa, hold: supervisor.hold}
   frequency:
-    kind: frequency_extractor
+    # eq. (9) (frequency_extractor inside, unchanged), its Omega corrected after a pattern change
+    # (a grab) by each axis's period from its extrema while the oscillators relock (README:
+    # deviations; reseed: false is frequency_extractor bit for bit)
+    kind: reseeded_frequency
     inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
   centre:                             # the DMP's anchor g: the oscillators' DC terms in the base frame
     kind: afo_bank

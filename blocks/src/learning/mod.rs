@@ -7,7 +7,9 @@ pub mod basis;
 pub mod force_rbf;
 pub mod frequency_extractor;
 pub mod period_mean;
+pub mod period_estimate;
 pub mod periodic_dmp;
+pub mod reseeded_frequency;
 pub mod savgol;
 pub mod sliding_variance;
 pub mod zero_crossing_frequency;
@@ -18,5 +20,6 @@ pub fn register(r: &mut Registry) {
     r.add::<force_rbf::ForceRbfBlock>();
     r.add::<frequency_extractor::FrequencyExtractorBlock>();
     r.add::<periodic_dmp::PeriodicDmpBlock>();
+    r.add::<reseeded_frequency::ReseededFrequencyBlock>();
     r.add::<zero_crossing_frequency::ZeroCrossingFrequencyBlock>();
 }
