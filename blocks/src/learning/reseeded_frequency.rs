@@ -172,10 +172,10 @@ impl ReseededFrequencyBlock {
     fn estimate(&self) -> Option<([f64; 3], f64)> {
         let w_max = self.own_p_bar.iter().copied().fold(0.0, f64::max);
         let mut mix = self.own_used;
-        for i in 0..3 {
-            match self.axes[i].omega() {
-                Some(w) => mix[i] = w,
-                None if self.own_p_bar[i] >= 0.5 * w_max => return None,
+        for ((m, axis), &weight) in mix.iter_mut().zip(&self.axes).zip(&self.own_p_bar) {
+            match axis.omega() {
+                Some(w) => *m = w,
+                None if weight >= 0.5 * w_max => return None,
                 None => {}
             }
         }
@@ -301,8 +301,10 @@ mod tests {
         let t_grab = 26.0;
         let w = TAU / 3.5;
         let mut afo = bank();
-        let mut h =
-            Harness::with_params::<ReseededFrequencyBlock>(ReseededFrequencyParams { reseed, ..Default::default() }, dt);
+        let mut h = Harness::with_params::<ReseededFrequencyBlock>(
+            ReseededFrequencyParams { reseed, ..Default::default() },
+            dt,
+        );
         let mut last_wrong = t_grab;
         let mut used = false;
         for k in 0..60_000 {
@@ -324,7 +326,9 @@ mod tests {
     fn the_estimate_corrects_omega_after_a_pattern_change_sooner_than_the_oscillators() {
         let (with, used) = relock(true);
         let (without, never) = relock(false);
-        eprintln!("Omega within 1 % of the ellipse's from {with:.2} periods after the grab (eq. (9) alone: {without:.2})");
+        eprintln!(
+            "Omega within 1 % of the ellipse's from {with:.2} periods after the grab (eq. (9) alone: {without:.2})"
+        );
         assert!(used && !never);
         assert!(with < 2.5, "{with}");
         assert!(with < without, "{with} vs {without}");
