@@ -19,6 +19,7 @@
 /// numerically positive definite.
 #[inline(always)]
 fn factor_n(m: &mut [f64], n: usize) -> bool {
+    let m = &mut m[..n * n]; // one bounds check here, none in the loops at a fixed n
     for j in 0..n {
         let mut d = m[j + n * j];
         for k in 0..j {
@@ -43,6 +44,7 @@ fn factor_n(m: &mut [f64], n: usize) -> bool {
 /// Solves `L y = b` in place (`L` in the lower triangle of `l`).
 #[inline(always)]
 fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
+    let (l, b) = (&l[..n * n], &mut b[..n]);
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -55,6 +57,7 @@ fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
 /// Solves `L^T y = b` in place.
 #[inline(always)]
 fn backward_n(l: &[f64], n: usize, b: &mut [f64]) {
+    let (l, b) = (&l[..n * n], &mut b[..n]);
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {

@@ -12,15 +12,17 @@ use nalgebra::DMatrix;
 /// composite inertia of each subtree.
 pub fn crba(kin: &Kinematics, composite: &mut [SpatialInertia], m: &mut DMatrix<f64>) {
     let n = kin.s.len();
+    let (s, inertia, composite) = (&kin.s[..n], &kin.inertia[..n], &mut composite[..n]);
+    let m = &mut m.as_mut_slice()[..n * n]; // column-major
     let mut acc = SpatialInertia::zero();
     for j in (0..n).rev() {
-        acc += kin.inertia[j];
+        acc += inertia[j];
         composite[j] = acc;
-        let f = acc.apply(&kin.s[j]);
+        let f = acc.apply(&s[j]);
         for i in 0..=j {
-            let mij = kin.s[i].dot(&f);
-            m[(i, j)] = mij;
-            m[(j, i)] = mij;
+            let mij = s[i].dot(&f);
+            m[i + n * j] = mij;
+            m[j + n * i] = mij;
         }
     }
 }

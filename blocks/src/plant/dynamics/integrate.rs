@@ -10,8 +10,13 @@
 //!   applied through the tip Jacobian `J_c`; `F_h`: the person's force at the
 //!   handle point, through that point's Jacobian `J_h`.
 //!
-//! Each step of length `dt` is split into sub-steps of the classical fourth-order
-//! Runge-Kutta method on `(q, q̇)` with the inputs held; contact, torque saturation
+//! Each step of length `dt` is split into sub-steps of the fourth-order
+//! Runge-Kutta-Nyström method on `(q, q̇)` with the inputs held (classical RK4's weights
+//! and velocity stages, with Nyström's stage positions for `q̈ = f(q, q̇)`:
+//! `Q_2 = Q_3 = q + h/2 q̇ + h²/8 k_1`, `Q_4 = q + h q̇ + h²/2 k_3`; the update of `q` is
+//! RK4's, `q + h q̇ + h²/6 (k_1 + k_2 + k_3)`). Stages 2 and 3 share their position, so
+//! their kinematics, mass matrix, its factor and `g` are computed once: three of those
+//! per sub-step instead of four, at the same order; contact, torque saturation
 //! and gravity compensation are evaluated at every stage. After each sub-step the
 //! joint velocity is clamped to its limit and the position stopped at its limit (an
 //! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
@@ -337,8 +342,10 @@ impl ArmSim {
         }
     }
 
-    /// One classical Runge-Kutta (RK4) sub-step of `(q, q̇)` from the first stage in
-    /// `acc`, then the limits, then the derivative at the new state into `acc` (the
+    /// One fourth-order Runge-Kutta-Nyström sub-step of `(q, q̇)` from the first stage in
+    /// `acc` (RK4's weights and velocity stages; the stage positions
+    /// `q + h/2 q̇ + h²/8 k_1` for stages 2 and 3, `q + h q̇ + h²/2 k_3` for stage 4, so
+    /// stages 2 and 3 share their kinematics, mass matrix and factor), then the limits, then the derivative at the new state into `acc` (the
     /// next sub-step's first stage; with `last`, evaluated for the error estimate only).
     /// The error of the embedded third-order solution that takes that derivative as a
     /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
@@ -346,9 +353,15 @@ impl ArmSim {
     fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool) {
         self.sum_v.copy_from(&self.qd);
         self.sum_a.copy_from(&self.acc);
-        for (c, w) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)] {
-            self.qs.copy_from(&self.q);
-            self.qs.axpy(c * h, &self.qds, 1.0);
+        for (stage, (c, w)) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
+            // Nyström's positions: q + c h (q̇ + (c h / 2) k), k the previous stage's q̈
+            // (k_1 for stages 2 and 3, which share it, k_3 for stage 4).
+            if stage != 1 {
+                let ch = c * h;
+                for i in 0..self.qs.len() {
+                    self.qs[i] = self.q[i] + ch * (self.qd[i] + 0.5 * ch * self.acc[i]);
+                }
+            }
             self.qds.copy_from(&self.qd);
             self.qds.axpy(c * h, &self.acc, 1.0);
             self.accel(tau, f_h, t_h, w / 6.0, false);
@@ -433,7 +446,7 @@ impl ArmSim {
             self.tau_applied[i] += weight * (tau_m - g_i);
             self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
         }
-        let tip = self.kin.tip(&self.chain).pos;
+        let tip = self.kin.point_on_last(&self.chain.tip.pos);
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
         self.tip_s = tip;
@@ -469,11 +482,21 @@ impl ArmSim {
     fn mobility(&mut self, tip: &Vector3<f64>) -> Mobility {
         let n = self.dof();
         let mut mob = Mobility::default();
+        // Column c of L^{-1} is zero above row c: the forward solve of e_c from row c on.
+        let l = &self.m.as_slice()[..n * n];
+        let row = &mut self.row.as_mut_slice()[..n];
         for c in 0..n {
-            self.row.fill(0.0);
-            self.row[c] = 1.0;
-            cholesky::forward(self.m.as_slice(), n, self.row.as_mut_slice());
-            mob.tr_minv += self.row.norm_squared();
+            row[c] = l[c + n * c]; // 1 / L_cc
+            let mut sum = row[c] * row[c];
+            for i in c + 1..n {
+                let mut s = 0.0;
+                for k in c..i {
+                    s -= l[i + n * k] * row[k];
+                }
+                row[i] = s * l[i + n * i];
+                sum += row[i] * row[i];
+            }
+            mob.tr_minv += sum;
         }
         for (i, s) in self.kin.s.iter().enumerate() {
             self.w.column_mut(i).copy_from(&s.point_velocity(tip));

@@ -56,7 +56,42 @@ pub struct Kinematics {
     /// Per joint, the reference angle and its sine and cosine (NaN: none yet).
     trig: Vec<(f64, f64, f64)>,
     /// Per body: mass, centre of mass and inertia about it, in the body frame.
-    central: Vec<(f64, Vector3<f64>, Matrix3<f64>)>,
+    central: Vec<Central>,
+}
+
+/// A body's inertia in its own frame: mass, centre of mass and the rotational inertia
+/// about the centre of mass (constant).
+#[derive(Clone, Debug)]
+struct Central {
+    m: f64,
+    c: Vector3<f64>,
+    i_c: Matrix3<f64>,
+}
+
+impl Central {
+    /// The body's spatial inertia in base coordinates about the base origin, its frame at
+    /// `(rot, pos)`: `h = m c_B`, `I_O = R I_c R^T + m (|c_B|² E - c_B c_B^T)`, each
+    /// symmetric entry computed once (`R I_c` then the upper triangle of `(R I_c) R^T`).
+    #[inline(always)]
+    fn in_base(&self, rot: &Matrix3<f64>, pos: &Vector3<f64>) -> SpatialInertia {
+        let m = self.m;
+        let c = rot * self.c + pos;
+        let a = rot * self.i_c;
+        let c2 = c.norm_squared();
+        let mut i = Matrix3::zeros();
+        for r in 0..3 {
+            for s in r..3 {
+                let mut v = a[(r, 0)] * rot[(s, 0)] + a[(r, 1)] * rot[(s, 1)] + a[(r, 2)] * rot[(s, 2)];
+                v -= m * c[r] * c[s];
+                if r == s {
+                    v += m * c2;
+                }
+                i[(r, s)] = v;
+                i[(s, r)] = v;
+            }
+        }
+        SpatialInertia { mass: m, h: c * m, i }
+    }
 }
 
 impl Kinematics {
@@ -74,7 +109,7 @@ impl Kinematics {
                 (k, k * k)
             })
             .collect();
-        let central = chain.bodies.iter().map(|b| (b.mass, b.com(), b.inertia_at_com())).collect();
+        let central = chain.bodies.iter().map(|b| Central { m: b.mass, c: b.com(), i_c: b.inertia_at_com() }).collect();
         Self {
             coordinate: chain.joints.iter().map(|j| coordinate_axis(&j.axis)).collect(),
             trig: vec![(f64::NAN, f64::NAN, f64::NAN); n],
@@ -88,31 +123,33 @@ impl Kinematics {
 
     /// Forward kinematics at `q` (length `chain.dof()`).
     pub fn update(&mut self, chain: &Chain, q: &DVector<f64>) {
+        let identity = Matrix3::identity();
         let mut parent = Frame::identity();
         for (i, j) in chain.joints.iter().enumerate() {
-            let joint = parent.compose(&j.origin);
-            let z = joint.rot * j.axis;
+            // The joint frame, parent ∘ origin (an origin without rotation, as every URDF
+            // joint of the LWR, keeps the parent's rotation: no 3 x 3 product).
+            let pos = parent.rot * j.origin.pos + parent.pos;
+            let jrot = if j.origin.rot == identity { parent.rot } else { parent.rot * j.origin.rot };
             let (sin, cos) = self.sin_cos(i, q[i]);
-            let rot = match self.coordinate[i] {
+            let (rot, z) = match self.coordinate[i] {
                 Some((a, sign)) => {
                     // About coordinate axis a: columns b, c (cyclic after a) turn in their plane.
                     let (b, c) = ((a + 1) % 3, (a + 2) % 3);
                     let sin = sign * sin;
-                    let mut rot = joint.rot;
-                    let (rb, rc) = (joint.rot.column(b).into_owned(), joint.rot.column(c).into_owned());
+                    let mut rot = jrot;
+                    let (rb, rc) = (jrot.column(b).into_owned(), jrot.column(c).into_owned());
                     rot.set_column(b, &(rb * cos + rc * sin));
                     rot.set_column(c, &(rc * cos - rb * sin));
-                    rot
+                    (rot, jrot.column(a) * sign)
                 }
                 None => {
                     let (k, k2) = &self.rodrigues[i];
-                    joint.rot * (Matrix3::identity() + k * sin + k2 * (1.0 - cos))
+                    (jrot * (identity + k * sin + k2 * (1.0 - cos)), jrot * j.axis)
                 }
             };
-            let body = Frame { rot, pos: joint.pos };
-            self.s[i] = Spatial::new(z, joint.pos.cross(&z));
-            let (m, c, i_c) = &self.central[i];
-            self.inertia[i] = SpatialInertia::from_com(*m, &body.point(c), &(body.rot * i_c * body.rot.transpose()));
+            self.s[i] = Spatial::new(z, pos.cross(&z));
+            self.inertia[i] = self.central[i].in_base(&rot, &pos);
+            let body = Frame { rot, pos };
             self.body[i] = body;
             parent = body;
         }

@@ -43,27 +43,30 @@ pub fn rnea(
     tau: &mut DVector<f64>,
 ) {
     let n = kin.s.len();
+    let (s_all, inertia, qd) = (&kin.s[..n], &kin.inertia[..n], &qd.as_slice()[..n]);
+    let (wv, wa, wf) = (&mut w.v[..n], &mut w.a[..n], &mut w.f[..n]);
     let mut v_prev = Spatial::zero();
     let mut a_prev = Spatial::new(Vector3::zeros(), -gravity);
     for i in 0..n {
-        let s = &kin.s[i];
+        let s = &s_all[i];
         let sqd = Spatial::new(s.ang * qd[i], s.lin * qd[i]);
         let v = v_prev + sqd;
         let mut a = a_prev + v.cross_motion(&sqd);
         if let Some(qdd) = qdd {
             a = a.add_scaled(s, qdd[i]);
         }
-        let iv = kin.inertia[i].apply(&v);
-        w.f[i] = kin.inertia[i].apply(&a) + v.cross_force(&iv);
-        w.v[i] = v;
-        w.a[i] = a;
+        let iv = inertia[i].apply(&v);
+        wf[i] = inertia[i].apply(&a) + v.cross_force(&iv);
+        wv[i] = v;
+        wa[i] = a;
         v_prev = v;
         a_prev = a;
     }
+    let tau = &mut tau.as_mut_slice()[..n];
     let mut f = Spatial::zero();
     for i in (0..n).rev() {
-        f += w.f[i];
-        tau[i] = kin.s[i].dot(&f);
+        f += wf[i];
+        tau[i] = s_all[i].dot(&f);
     }
 }
 
