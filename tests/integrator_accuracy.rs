@@ -4,7 +4,8 @@
 //! the local error estimate needs more) and the same diagram with at least 16 sub-steps per
 //! tick, stepped side by side. Bounds (issue #10): the tool tip within 1 um and the contact
 //! force within 20 mN of the reference at every tick (measured with the error control,
-//! `TOL_FORCE` 3e-5 N: 0.098 um and 4.49 mN, both at t = 91.97 s; with the former stiffness
+//! `TOL_FORCE` 3e-5 N: 0.098 um and 4.49 mN, both at t = 91.97 s; with the Runge-Kutta-Nyström
+//! stage positions: 0.083 um at t = 91.384 s, 4.19 mN at t = 91.379 s; with the former stiffness
 //! bound at 1.25: 0.145 um, 6.5 mN; at 4a0ddcb: 0.226 um, 1.54 mN; the old fixed 4
 //! sub-steps: 0.20 um, 4.4 mN).
 
