@@ -129,6 +129,11 @@ pub struct AfoBank {
 /// `p_hat` of one axis from its state.
 fn estimate(m: usize, x: &[f64]) -> f64 {
     let (s1, c1) = x[PHI].sin_cos();
+    estimate_at(m, x, s1, c1)
+}
+
+/// `p_hat` of one axis from its state, with `(s1, c1) = sin_cos(phi)` given.
+fn estimate_at(m: usize, x: &[f64], s1: f64, c1: f64) -> f64 {
     let (mut c_prev, mut s_prev, mut c, mut s) = (1.0, 0.0, 1.0, 0.0);
     let mut p_hat = 0.0;
     for h in 0..=m {
@@ -154,8 +159,8 @@ fn coupling(cfg: &AfoConfig, x: &[f64]) -> f64 {
 /// Time derivative of one axis' state, eqs. (5)-(8), with gate `g = 1 - kappa`.
 fn deriv(cfg: &AfoConfig, x: &[f64], p: f64, g: f64, dx: &mut [f64]) {
     let m = cfg.m;
-    let e = p - estimate(m, x);
-    let (s1, c1) = x[PHI].sin_cos();
+    let (s1, c1) = x[PHI].sin_cos(); // one sin_cos for the estimate and the coupling
+    let e = p - estimate_at(m, x, s1, c1);
     let a = coupling(cfg, x);
     dx[PHI] = x[OMEGA] - g * a * e * s1; // eq. (5), gate on the coupling (module docs)
     dx[OMEGA] = -g * a * e * s1; // eq. (6)

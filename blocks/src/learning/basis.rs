@@ -85,6 +85,9 @@ pub struct PeriodicBasis {
     /// `(cos c_j, sin c_j)`.
     trig: Vec<(f64, f64)>,
     h: f64,
+    /// Kernels on each side of the nearest centre that can lie within `NEGLIGIBLE` of
+    /// the largest ([`Self::eval`] computes only these); `None`: all of them can.
+    reach: Option<usize>,
 }
 
 impl PeriodicBasis {
@@ -92,7 +95,7 @@ impl PeriodicBasis {
     pub fn new(n: usize, h: f64) -> Self {
         let centers: Vec<f64> = (0..n).map(|j| TAU * j as f64 / n as f64).collect();
         let trig = centers.iter().map(|c| (c.cos(), c.sin())).collect();
-        Self { centers, trig, h }
+        Self { centers, trig, h, reach: reach(n, h) }
     }
 
     /// Number of kernels `N`.
@@ -118,7 +121,42 @@ impl PeriodicBasis {
     /// Writes `Psi_j(phi)` for every kernel into `psi` (length `N`). A kernel below
     /// `exp(-NEGLIGIBLE)` times the largest one is written as 0 without calling `exp`
     /// (see [`NEGLIGIBLE`]).
+    ///
+    /// Only the `2 reach + 1` kernels around the centre nearest `phi` are computed (see
+    /// [`reach`]); the others are written as 0, which the full computation gives them too,
+    /// so the result is the same bit for bit (the largest kernel is among the computed
+    /// ones, and the same numbers are compared with the same threshold).
     pub fn eval(&self, phi: f64, psi: &mut [f64]) {
+        let n = self.trig.len();
+        let window = match self.reach {
+            Some(r) if phi.abs() < PHI_WINDOWED => Some(r),
+            _ => None,
+        };
+        let Some(r) = window else {
+            self.eval_all(phi, psi);
+            return;
+        };
+        let (sin, cos) = phi.sin_cos();
+        psi.fill(0.0);
+        // The nearest centre; the window wraps around the period.
+        let nearest = (phi * n as f64 / TAU).round().rem_euclid(n as f64) as usize % n;
+        let first = nearest + n - r;
+        let mut top = f64::NEG_INFINITY;
+        for j in (first..=first + 2 * r).map(|j| j % n) {
+            let (cos_c, sin_c) = self.trig[j];
+            let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
+            let e = self.h * (cos_diff - 1.0);
+            psi[j] = e;
+            top = top.max(e);
+        }
+        for j in (first..=first + 2 * r).map(|j| j % n) {
+            let e = psi[j];
+            psi[j] = if e >= top - NEGLIGIBLE { e.exp() } else { 0.0 };
+        }
+    }
+
+    /// [`Self::eval`] computing every kernel.
+    fn eval_all(&self, phi: f64, psi: &mut [f64]) {
         let (sin, cos) = phi.sin_cos();
         let mut top = f64::NEG_INFINITY;
         for (p, (cos_c, sin_c)) in psi.iter_mut().zip(&self.trig) {
@@ -130,6 +168,43 @@ impl PeriodicBasis {
             *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
         }
     }
+}
+
+/// `|Phi|` below which [`PeriodicBasis::eval`] computes only the window of kernels
+/// around the nearest centre (the nearest centre found from `Phi / (2 pi / N)` to far
+/// better than [`WINDOW_SLACK`]); larger phases (not wrapped) take every kernel.
+const PHI_WINDOWED: f64 = 1e3;
+
+/// Angle (rad) by which the window's bound is widened: the nearest centre's distance
+/// and the kernels' distances are taken this much worse than exact, which covers the
+/// rounding of `Phi / (2 pi / N)` and of `cos(Phi - c_j)` (`h` times 1e-16) many times over.
+const WINDOW_SLACK: f64 = 1e-6;
+
+/// The kernels on each side of the centre nearest a phase that can lie within
+/// `NEGLIGIBLE` of the largest kernel, `None` if the window would hold all `n`. With
+/// spacing `s = 2 pi / n`, the largest kernel is at most `s/2` from the phase, and the
+/// kernel `m` centres away from the nearest one at least `(m - 1/2) s`: its exponent is
+/// at least `h (cos(s/2) - cos((m - 1/2) s))` below the largest. At `n = 30`: 4 per
+/// side for `h = 150`, 3 for `h = 300` (9 and 7 of the 30 computed).
+fn reach(n: usize, h: f64) -> Option<usize> {
+    if n < 3 || !(h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let s = TAU / n as f64;
+    let near = (0.5 * s + WINDOW_SLACK).cos();
+    let mut r = 0;
+    loop {
+        let m = r + 1;
+        let far = ((m as f64 - 0.5) * s - WINDOW_SLACK).clamp(0.0, std::f64::consts::PI).cos();
+        if h * (near - far) > NEGLIGIBLE * (1.0 + 1e-9) {
+            break;
+        }
+        r = m;
+        if 2 * r + 1 >= n {
+            return None;
+        }
+    }
+    Some(r)
 }
 
 /// A [`PeriodicBasis`] with the activations at the last phase it was evaluated at:
@@ -326,6 +401,34 @@ mod tests {
             assert_eq!(cached.eval(phi), &psi[..]);
             assert_eq!(cached.eval(phi), &psi[..]);
         }
+    }
+
+    #[test]
+    fn the_windowed_basis_is_bit_identical_to_every_kernel_computed() {
+        let mut windowed_somewhere = false;
+        for (n, h) in [(30, 150.0), (30, 300.0), (30, 75.0), (30, 3000.0), (10, 25.0), (7, 400.0), (64, 1e4), (30, 5.0)]
+        {
+            let b = PeriodicBasis::new(n, h);
+            windowed_somewhere |= b.reach.is_some();
+            let (mut fast, mut all) = (vec![0.0; n], vec![0.0; n]);
+            for k in 0..20_000 {
+                // Phases over several periods, negative too, and exactly at and between centres.
+                let phi = match k % 4 {
+                    0 => k as f64 * 0.00173 - 7.0,
+                    1 => b.centers()[k % n],
+                    2 => b.centers()[k % n] + 0.5 * TAU / n as f64,
+                    _ => (k as f64 * 0.91).rem_euclid(TAU),
+                };
+                b.eval(phi, &mut fast);
+                b.eval_all(phi, &mut all);
+                for (f, a) in fast.iter().zip(&all) {
+                    assert_eq!(f.to_bits(), a.to_bits(), "n {n}, h {h}, phi {phi}");
+                }
+            }
+        }
+        assert_eq!(PeriodicBasis::new(30, 150.0).reach, Some(4));
+        assert_eq!(PeriodicBasis::new(30, 300.0).reach, Some(3));
+        assert!(windowed_somewhere);
     }
 
     #[test]

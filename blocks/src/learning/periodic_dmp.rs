@@ -188,6 +188,8 @@ pub struct PeriodicDmp {
     initialised: bool,
     /// The latched anchor (with `latch_g`, from the first step out of `hold`).
     anchor: Option<[f64; 3]>,
+    /// The `Omega` the RLS's forgetting factor was last set for.
+    lambda_omega: Option<f64>,
 }
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
@@ -225,6 +227,7 @@ impl PeriodicDmp {
             valid: 0,
             initialised: false,
             anchor: None,
+            lambda_omega: None,
             cfg,
         })
     }
@@ -283,9 +286,11 @@ impl PeriodicDmp {
                 // eq. (15)
             }
         }
-        if self.cfg.omega_ref > 0.0 {
-            // The memory in periods, not in ticks: lambda^(Omega / omega_ref) per tick.
+        if self.cfg.omega_ref > 0.0 && self.lambda_omega != Some(omega_c) {
+            // The memory in periods, not in ticks: lambda^(Omega / omega_ref) per tick
+            // (recomputed only when Omega changed: it is held at kappa = 1).
             self.rls.set_lambda(self.cfg.lambda.powf(omega_c / self.cfg.omega_ref));
+            self.lambda_omega = Some(omega_c);
         }
         let psi = self.learn_basis.eval(phi_c);
         self.rls.update(psi, &f_s, gate); // eqs. (12)-(14)

@@ -117,22 +117,32 @@ impl TaskInertia {
                 return;
             };
             let v = &self.eigen.vectors;
-            let vs = Matrix6::from_fn(|r, c| ks[r] * v[(r, c)]); // K^{1/2} U
+            // K^{1/2} U, row-major (rows r, modes k), and the modes' weights.
+            let mut vs = [[0.0f64; 6]; 6];
+            for (r, row) in vs.iter_mut().enumerate() {
+                for (k, x) in row.iter_mut().enumerate() {
+                    *x = ks[r] * v[(r, k)];
+                }
+            }
+            let inv: [f64; 6] = std::array::from_fn(|k| inv[k]);
             let inv_sqrt = inv.map(f64::sqrt);
             // Λ = vs diag(inv) vs^T and Λ # K = vs diag(inv^½) vs^T, both symmetric:
             // the 21 entries of the lower triangle, each a sum over the 6 modes.
+            let (mut lam, mut dun) = ([[0.0f64; 6]; 6], [[0.0f64; 6]; 6]);
             for r in 0..6 {
                 for c in 0..=r {
                     let (mut l, mut d) = (0.0, 0.0);
                     for k in 0..6 {
-                        let x = vs[(r, k)] * vs[(c, k)];
+                        let x = vs[r][k] * vs[c][k];
                         l += x * inv[k];
                         d += x * inv_sqrt[k];
                     }
-                    (self.lambda[(r, c)], self.lambda[(c, r)]) = (l, l);
-                    (self.d_unit[(r, c)], self.d_unit[(c, r)]) = (d, d);
+                    (lam[r][c], lam[c][r]) = (l, l);
+                    (dun[r][c], dun[c][r]) = (d, d);
                 }
             }
+            self.lambda = Matrix6::from_fn(|r, c| lam[r][c]);
+            self.d_unit = Matrix6::from_fn(|r, c| dun[r][c]);
             return;
         } else {
             let Some((inv, v)) = floored_inverse_eigen(&a) else {
@@ -257,7 +267,7 @@ mod tests {
         let mut comp = vec![SpatialInertia::zero(); 7];
         let k = Vector6::new(2000.0, 2000.0, 2000.0, 100.0, 100.0, 100.0);
         let mut ti = TaskInertia::new(7);
-        let (mut t_warm, mut t_ref, mut sweeps, mut worst) = (0.0, 0.0, 0usize, 0.0f64);
+        let (mut t_warm, mut t_ref, mut sweeps, mut rotations, mut worst) = (0.0, 0.0, 0usize, 0usize, 0.0f64);
         let steps = 20_000;
         for s in 0..steps {
             let t = s as f64 * 1e-3;
@@ -271,6 +281,7 @@ mod tests {
             ti.update(jac.as_slice(), m.as_slice(), &k);
             t_warm += t0.elapsed().as_secs_f64();
             sweeps += ti.eigen.sweeps;
+            rotations += ti.eigen.rotations;
             let a = &jac * m.clone().try_inverse().unwrap() * jac.transpose();
             let ks = k.map(f64::sqrt);
             let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
@@ -282,9 +293,10 @@ mod tests {
             worst = worst.max((lam - ti.lambda).amax() / lam.amax());
         }
         println!(
-            "TaskInertia::update {:.0} ns (mean sweeps {:.2}), nalgebra SymmetricEigen alone {:.0} ns; max rel. diff of Λ {worst:.1e}",
+            "TaskInertia::update {:.0} ns (mean sweeps {:.2}, rotations {:.1}), nalgebra SymmetricEigen alone {:.0} ns; max rel. diff of Λ {worst:.1e}",
             t_warm / steps as f64 * 1e9,
             sweeps as f64 / steps as f64,
+            rotations as f64 / steps as f64,
             t_ref / steps as f64 * 1e9
         );
         assert!(worst < 1e-10);

@@ -1,31 +1,59 @@
 //! Eigen-decomposition of a symmetric 6 x 6 matrix that changes a little from one
 //! call to the next (the controller's `G = K^{1/2} J M^{-1} J^T K^{1/2}`, once per
-//! tick): cyclic Jacobi rotations started from the previous call's eigenvectors.
+//! tick): cyclic Jacobi rotations started from the previous calls' eigenvectors.
 //!
-//! With `U` the last eigenvectors (re-orthonormalised by modified Gram-Schmidt, so
-//! rounding does not pile up over a long run), `B = U^T G U` is diagonal up to the
-//! change of `G` since the last call, and the cyclic Jacobi method (rotation angles
-//! as in Golub & Van Loan, Algorithm 8.5.2) converges quadratically from there:
-//! usually two sweeps of the 15 pairs and a third that finds nothing left to
-//! rotate. A pair is rotated only while `|b_pq| > EPS sqrt(|b_pp b_qq|)`, a relative
-//! test that also keeps the small eigenvalues of an ill-conditioned `G` to relative
-//! accuracy (Demmel & Veselić 1992). The first call,
-//! or one after a jump, simply takes more sweeps (at most `MAX_SWEEPS`).
+//! **Warm start.** With `V_k` the last eigenvectors and `V_{k-1}` the ones before, the
+//! start is `U = V_k (V_{k-1}^T V_k)`: the last tick's turn of the eigenvectors applied
+//! once more (a first-order extrapolation; `U = V_k` after a jump, when that turn is
+//! not small). `U` is re-orthonormalised by modified Gram-Schmidt, so rounding does not
+//! pile up over a long run. `B = U^T G U` is then diagonal up to the second difference
+//! of `G`'s eigenvectors, and the cyclic Jacobi method (rotation angles as in Golub &
+//! Van Loan, Algorithm 8.5.2) converges quadratically from there: along an arm motion
+//! one sweep of the 15 pairs and a second that finds nothing left to rotate, where
+//! the last eigenvectors alone took two rotating sweeps and a third.
 //!
-//! Side by side on the project's machine (thread CPU time, one tick of
-//! `diagrams/wipe.yaml`'s controller): this is 0.3 us where nalgebra's
-//! `SymmetricEigen` (Householder tridiagonalisation + implicit QR) took 1.4 us.
+//! **Order of the pairs.** The 15 pairs are swept in the round-robin order of five
+//! rounds of three disjoint pairs (`(0,1) (2,3) (4,5)`, ...): a rotation's angle reads
+//! only its own pair's entries, which the other two rotations of its round do not
+//! change, so the three square roots and divisions of a round overlap on the CPU
+//! instead of each waiting for the last (they were most of the time). The angle takes
+//! one square root and one division (`t = 2 b_pq / (d ± sqrt(d^2 + 4 b_pq^2))`,
+//! `d = b_qq - b_pp`), and `cos = 1/sqrt(1 + t^2)` its series below `t^2 < 1e-6`
+//! (exact to rounding there).
+//!
+//! A pair is rotated only while `|b_pq| > EPS sqrt(|b_pp b_qq|)` (tested squared), a
+//! relative test that also keeps the small eigenvalues of an ill-conditioned `G` to
+//! relative accuracy (Demmel & Veselić 1992). The first call, or one after a jump,
+//! simply takes more sweeps (at most `MAX_SWEEPS`).
+//!
+//! Side by side on the project's machine (`inertia`'s ignored timing test, an arm
+//! motion): `TaskInertia::update` 0.57 us with the last eigenvectors as the start and
+//! the cyclic row order (3.3 sweeps), nalgebra's `SymmetricEigen` alone 1.4 us.
 
 use nalgebra::{Matrix6, Vector6};
 
 /// Relative size below which an off-diagonal element counts as zero: `Λ` and
 /// `Λ # K` come out to about this relative accuracy (the controller needs far less).
-/// Smaller is not free: at `f64::EPSILON` a warm call takes three rotating sweeps
-/// instead of two.
 const EPS: f64 = 1e-11;
 
 /// Most Jacobi sweeps per call (a cold start from the identity takes about 6).
 const MAX_SWEEPS: usize = 30;
+
+/// The last tick's turn `V_{k-1}^T V_k` is extrapolated only while every entry is
+/// within this of the identity's (a small turn, the columns in correspondence).
+const MAX_TURN: f64 = 0.1;
+
+/// The 15 pairs `(p, q)`, `p < q`, in five rounds of three disjoint pairs.
+const ROUNDS: [[(usize, usize); 3]; 5] = [
+    [(0, 1), (2, 3), (4, 5)],
+    [(0, 2), (1, 4), (3, 5)],
+    [(0, 3), (1, 5), (2, 4)],
+    [(0, 4), (1, 3), (2, 5)],
+    [(0, 5), (1, 2), (3, 4)],
+];
+
+/// A 6 x 6 matrix as its columns, `m[c][r]`.
+type Cols = [[f64; 6]; 6];
 
 /// The eigenvectors of the last decomposition, the warm start of the next one.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,66 +64,65 @@ pub struct WarmEigen {
     pub values: Vector6<f64>,
     /// Sweeps the last [`Self::decompose`] took (the last one rotates nothing).
     pub sweeps: usize,
+    /// Rotations the last [`Self::decompose`] made.
+    pub rotations: usize,
+    /// The eigenvectors before the last ones (`None` before the second call).
+    previous: Option<Cols>,
 }
 
 impl Default for WarmEigen {
     fn default() -> Self {
-        Self { vectors: Matrix6::identity(), values: Vector6::zeros(), sweeps: 0 }
+        Self { vectors: Matrix6::identity(), values: Vector6::zeros(), sweeps: 0, rotations: 0, previous: None }
     }
+}
+
+fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 
 impl WarmEigen {
     /// Decomposes the symmetric `g` (its lower triangle is read; finite entries),
-    /// `g = V diag(values) V^T`, starting from the last eigenvectors.
+    /// `g = V diag(values) V^T`, starting from the last eigenvectors turned once more
+    /// by the last call's turn.
     pub fn decompose(&mut self, g: &Matrix6<f64>) {
-        if !orthonormalise(&mut self.vectors) {
-            self.vectors = Matrix6::identity();
+        let last: Cols = std::array::from_fn(|c| std::array::from_fn(|r| self.vectors[(r, c)]));
+        let mut v = last;
+        if let Some(before) = &self.previous {
+            // turn = V_{k-1}^T V_k; the start V_k turn if the turn is small.
+            let turn: Cols = std::array::from_fn(|j| std::array::from_fn(|i| dot(&before[i], &last[j])));
+            let small = (0..6).all(|j| (0..6).all(|i| (turn[j][i] - if i == j { 1.0 } else { 0.0 }).abs() <= MAX_TURN));
+            if small {
+                v = std::array::from_fn(|j| {
+                    std::array::from_fn(|r| (0..6).fold(0.0, |s, i| s + last[i][r] * turn[j][i]))
+                });
+            }
         }
-        let v = &mut self.vectors;
-        let gs = Matrix6::from_fn(|r, c| if r >= c { g[(r, c)] } else { g[(c, r)] });
-        let mut b = v.transpose() * gs * *v;
+        self.previous = Some(last);
+        if !orthonormalise(&mut v) {
+            v = std::array::from_fn(|c| std::array::from_fn(|r| if r == c { 1.0 } else { 0.0 }));
+            self.previous = None;
+        }
+        // B = V^T G V from the lower triangle of G, symmetric by construction.
+        let gs: Cols = std::array::from_fn(|c| std::array::from_fn(|r| if r >= c { g[(r, c)] } else { g[(c, r)] }));
+        let gv: Cols = std::array::from_fn(|j| std::array::from_fn(|r| dot(&gs[r], &v[j]))); // G symmetric: row r = column r
+        let mut b: Cols = [[0.0; 6]; 6];
+        for j in 0..6 {
+            for i in 0..=j {
+                let x = dot(&v[i], &gv[j]);
+                b[j][i] = x;
+                b[i][j] = x;
+            }
+        }
         self.sweeps = 0;
+        self.rotations = 0;
         for _ in 0..MAX_SWEEPS {
             self.sweeps += 1;
             let mut rotated = false;
-            for p in 0..5 {
-                for q in p + 1..6 {
-                    let b_pq = 0.5 * (b[(p, q)] + b[(q, p)]);
-                    let (b_pp, b_qq) = (b[(p, p)], b[(q, q)]);
-                    if b_pq.abs() <= EPS * (b_pp * b_qq).abs().sqrt() {
-                        b[(p, q)] = 0.0;
-                        b[(q, p)] = 0.0;
-                        continue;
-                    }
-                    rotated = true;
-                    // t = tan(theta) of the rotation that zeroes b_pq, the smaller root.
-                    let tau = (b_qq - b_pp) / (2.0 * b_pq);
-                    let t = if tau.abs() > 1e150 {
-                        0.5 / tau
-                    } else {
-                        tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt())
-                    };
-                    let c = 1.0 / (1.0 + t * t).sqrt();
-                    let s = t * c;
-                    for k in 0..6 {
-                        if k != p && k != q {
-                            let (b_kp, b_kq) = (b[(k, p)], b[(k, q)]);
-                            let new_p = c * b_kp - s * b_kq;
-                            let new_q = s * b_kp + c * b_kq;
-                            b[(k, p)] = new_p;
-                            b[(p, k)] = new_p;
-                            b[(k, q)] = new_q;
-                            b[(q, k)] = new_q;
-                        }
-                    }
-                    b[(p, p)] = b_pp - t * b_pq;
-                    b[(q, q)] = b_qq + t * b_pq;
-                    b[(p, q)] = 0.0;
-                    b[(q, p)] = 0.0;
-                    for k in 0..6 {
-                        let (v_kp, v_kq) = (v[(k, p)], v[(k, q)]);
-                        v[(k, p)] = c * v_kp - s * v_kq;
-                        v[(k, q)] = s * v_kp + c * v_kq;
+            for round in &ROUNDS {
+                for &(p, q) in round {
+                    if rotate(&mut b, &mut v, p, q) {
+                        rotated = true;
+                        self.rotations += 1;
                     }
                 }
             }
@@ -103,25 +130,79 @@ impl WarmEigen {
                 break;
             }
         }
-        self.values = b.diagonal();
+        self.vectors = Matrix6::from_fn(|r, c| v[c][r]);
+        self.values = Vector6::from_fn(|i, _| b[i][i]);
     }
+}
+
+/// One Jacobi rotation of the pair `(p, q)` of the symmetric `b` (columns `b[c]`),
+/// accumulated into the columns of `v`; false (and `b_pq` set to 0) if `b_pq` is
+/// already negligible.
+fn rotate(b: &mut Cols, v: &mut Cols, p: usize, q: usize) -> bool {
+    let b_pq = b[q][p];
+    let (b_pp, b_qq) = (b[p][p], b[q][q]);
+    if b_pq * b_pq <= EPS * EPS * (b_pp * b_qq).abs() {
+        b[q][p] = 0.0;
+        b[p][q] = 0.0;
+        return false;
+    }
+    // t = tan(theta) of the rotation that zeroes b_pq, the smaller root of
+    // t^2 + 2 tau t - 1 = 0, tau = d / (2 b_pq): t = 2 b_pq / (d + sgn(d) sqrt(d^2 + 4 b_pq^2)).
+    let d = b_qq - b_pp;
+    let r = (d * d + 4.0 * b_pq * b_pq).sqrt();
+    let t = if !r.is_finite() {
+        let tau = d / (2.0 * b_pq); // huge entries: the scaled form
+        tau.signum() / (tau.abs() + (1.0 + tau * tau).sqrt())
+    } else if d >= 0.0 {
+        2.0 * b_pq / (d + r)
+    } else {
+        2.0 * b_pq / (d - r)
+    };
+    let tt = t * t;
+    // 1 / sqrt(1 + x) = 1 - x/2 + 3x^2/8 - ...: the next term is below 3e-19 for x < 1e-6.
+    let c = if tt < 1e-6 { 1.0 - tt * (0.5 - 0.375 * tt) } else { 1.0 / (1.0 + tt).sqrt() };
+    let s = t * c;
+    for k in 0..6 {
+        if k != p && k != q {
+            let (b_kp, b_kq) = (b[p][k], b[q][k]);
+            let new_p = c * b_kp - s * b_kq;
+            let new_q = s * b_kp + c * b_kq;
+            b[p][k] = new_p;
+            b[k][p] = new_p;
+            b[q][k] = new_q;
+            b[k][q] = new_q;
+        }
+    }
+    b[p][p] = b_pp - t * b_pq;
+    b[q][q] = b_qq + t * b_pq;
+    b[q][p] = 0.0;
+    b[p][q] = 0.0;
+    for k in 0..6 {
+        let (v_kp, v_kq) = (v[p][k], v[q][k]);
+        v[p][k] = c * v_kp - s * v_kq;
+        v[q][k] = s * v_kp + c * v_kq;
+    }
+    true
 }
 
 /// Modified Gram-Schmidt on the columns of `v`, in place; false if they are not
 /// (numerically) independent or not finite.
-fn orthonormalise(v: &mut Matrix6<f64>) -> bool {
+fn orthonormalise(v: &mut Cols) -> bool {
     for c in 0..6 {
         for prev in 0..c {
-            let d = v.column(prev).dot(&v.column(c));
-            for r in 0..6 {
-                v[(r, c)] -= d * v[(r, prev)];
+            let d = dot(&v[prev], &v[c]);
+            let p = v[prev];
+            for (x, y) in v[c].iter_mut().zip(&p) {
+                *x -= d * y;
             }
         }
-        let norm = v.column(c).norm();
+        let norm = dot(&v[c], &v[c]).sqrt();
         if !(norm > 0.5 && norm.is_finite()) {
             return false;
         }
-        v.column_mut(c).unscale_mut(norm);
+        for x in v[c].iter_mut() {
+            *x /= norm;
+        }
     }
     true
 }
