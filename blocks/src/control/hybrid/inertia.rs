@@ -15,7 +15,8 @@
 //! `D_d = 2 ζ sqrt(κ) K^{1/2} U diag(g^{-1/2}) U^T K^{1/2}`. So one symmetric
 //! eigen-decomposition of `G` gives both, where the direct formula needs two (of `A`,
 //! then of `Λ^{-1/2} K Λ^{-1/2}`). That decomposition is warm-started from the last
-//! tick's eigenvectors ([`warm_eigen`]). A stiffness with a zero entry falls back to
+//! ticks' eigenvectors ([`warm_eigen`]: one Jacobi sweep and a check per tick along a
+//! motion). A stiffness with a zero entry falls back to
 //! the direct formula (nalgebra's `SymmetricEigen`, not warm-started).
 //!
 //! Near a singularity `A` (and `G`) loses rank: the eigenvalues are floored at
@@ -69,6 +70,7 @@ impl TaskInertia {
     /// (`n x n`), both column-major, and the diagonal `k` of the stiffness `K_max`
     /// (entries < 0 taken as 0). If `M` is not positive definite its diagonal
     /// (entries <= 0 replaced by 1) is used instead.
+    #[allow(clippy::needless_range_loop)] // a[r][c] and a[c][r] written together
     pub fn update(&mut self, j: &[f64], m: &[f64], k: &Vector6<f64>) {
         let n = self.n;
         self.l.copy_from_slice(&m[..n * n]);
@@ -91,25 +93,25 @@ impl TaskInertia {
             }
             cholesky::forward(&self.l, n, col);
         }
-        let mut a = Matrix6::zeros();
+        let mut a = [[0.0f64; 6]; 6]; // a[r][c], symmetric
         for r in 0..6 {
             let wr = &self.w[r * n..(r + 1) * n];
             for c in r..6 {
                 let wc = &self.w[c * n..(c + 1) * n];
                 let s = wr.iter().zip(wc).fold(0.0, |s, (x, y)| s + x * y);
-                a[(r, c)] = s;
-                a[(c, r)] = s;
+                a[r][c] = s;
+                a[c][r] = s;
             }
         }
-        if !a.iter().all(|x| x.is_finite()) {
+        if !a.iter().flatten().all(|x| x.is_finite()) {
             self.clear();
             return;
         }
-        let k = k.map(|x| x.max(0.0));
+        let k: [f64; 6] = std::array::from_fn(|i| k[i].max(0.0));
         if k.iter().all(|x| *x > 0.0 && x.is_finite()) {
             // G = K^{1/2} A K^{1/2}: one decomposition for Λ and Λ # K.
             let ks = k.map(f64::sqrt);
-            let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
+            let g = Matrix6::from_fn(|r, c| ks[r] * a[r][c] * ks[c]);
             self.eigen.decompose(&g);
             let Some(inv) = floored_inverse(&self.eigen.values) else {
                 self.eigen = WarmEigen::default();
@@ -145,7 +147,8 @@ impl TaskInertia {
             self.d_unit = Matrix6::from_fn(|r, c| dun[r][c]);
             return;
         } else {
-            let Some((inv, v)) = floored_inverse_eigen(&a) else {
+            let k = Vector6::from(k);
+            let Some((inv, v)) = floored_inverse_eigen(&Matrix6::from_fn(|r, c| a[r][c])) else {
                 self.clear();
                 return;
             };

@@ -26,9 +26,13 @@
 //! relative accuracy (Demmel & Veselić 1992). The first call, or one after a jump,
 //! simply takes more sweeps (at most `MAX_SWEEPS`).
 //!
-//! Side by side on the project's machine (`inertia`'s ignored timing test, an arm
-//! motion): `TaskInertia::update` 0.57 us with the last eigenvectors as the start and
-//! the cyclic row order (3.3 sweeps), nalgebra's `SymmetricEigen` alone 1.4 us.
+//! Along the arm motion of `inertia`'s ignored timing test: 15.2 rotations and 2.19
+//! sweeps per call, where the last eigenvectors as the start and the cyclic row order
+//! took 3.26 sweeps (about 35 rotations, each waiting for the last one's two square
+//! roots and three divisions); the process's CPU time, five runs of each interleaved on
+//! the project's 2-core VM at load 13, fell by 0.75 us per `TaskInertia::update`
+//! (README, speed). nalgebra's `SymmetricEigen` (Householder and implicit QR) took
+//! 1.4 us on that machine idle.
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -138,6 +142,7 @@ impl WarmEigen {
 /// One Jacobi rotation of the pair `(p, q)` of the symmetric `b` (columns `b[c]`),
 /// accumulated into the columns of `v`; false (and `b_pq` set to 0) if `b_pq` is
 /// already negligible.
+#[allow(clippy::needless_range_loop)] // b[p][k] and b[k][p], v[p][k] and v[q][k] side by side
 fn rotate(b: &mut Cols, v: &mut Cols, p: usize, q: usize) -> bool {
     let b_pq = b[q][p];
     let (b_pp, b_qq) = (b[p][p], b[q][q]);
