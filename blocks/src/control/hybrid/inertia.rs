@@ -15,7 +15,8 @@
 //! `D_d = 2 ζ sqrt(κ) K^{1/2} U diag(g^{-1/2}) U^T K^{1/2}`. So one symmetric
 //! eigen-decomposition of `G` gives both, where the direct formula needs two (of `A`,
 //! then of `Λ^{-1/2} K Λ^{-1/2}`). That decomposition is warm-started from the last
-//! tick's eigenvectors ([`warm_eigen`]). A stiffness with a zero entry falls back to
+//! ticks' eigenvectors ([`warm_eigen`]: one Jacobi sweep and a check per tick along a
+//! motion). A stiffness with a zero entry falls back to
 //! the direct formula (nalgebra's `SymmetricEigen`, not warm-started).
 //!
 //! Near a singularity `A` (and `G`) loses rank: the eigenvalues are floored at
@@ -69,6 +70,7 @@ impl TaskInertia {
     /// (`n x n`), both column-major, and the diagonal `k` of the stiffness `K_max`
     /// (entries < 0 taken as 0). If `M` is not positive definite its diagonal
     /// (entries <= 0 replaced by 1) is used instead.
+    #[allow(clippy::needless_range_loop)] // a[r][c] and a[c][r] written together
     pub fn update(&mut self, j: &[f64], m: &[f64], k: &Vector6<f64>) {
         let n = self.n;
         self.l.copy_from_slice(&m[..n * n]);
@@ -91,25 +93,25 @@ impl TaskInertia {
             }
             cholesky::forward(&self.l, n, col);
         }
-        let mut a = Matrix6::zeros();
+        let mut a = [[0.0f64; 6]; 6]; // a[r][c], symmetric
         for r in 0..6 {
             let wr = &self.w[r * n..(r + 1) * n];
             for c in r..6 {
                 let wc = &self.w[c * n..(c + 1) * n];
                 let s = wr.iter().zip(wc).fold(0.0, |s, (x, y)| s + x * y);
-                a[(r, c)] = s;
-                a[(c, r)] = s;
+                a[r][c] = s;
+                a[c][r] = s;
             }
         }
-        if !a.iter().all(|x| x.is_finite()) {
+        if !a.iter().flatten().all(|x| x.is_finite()) {
             self.clear();
             return;
         }
-        let k = k.map(|x| x.max(0.0));
+        let k: [f64; 6] = std::array::from_fn(|i| k[i].max(0.0));
         if k.iter().all(|x| *x > 0.0 && x.is_finite()) {
             // G = K^{1/2} A K^{1/2}: one decomposition for Λ and Λ # K.
             let ks = k.map(f64::sqrt);
-            let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
+            let g = Matrix6::from_fn(|r, c| ks[r] * a[r][c] * ks[c]);
             self.eigen.decompose(&g);
             let Some(inv) = floored_inverse(&self.eigen.values) else {
                 self.eigen = WarmEigen::default();
@@ -117,25 +119,36 @@ impl TaskInertia {
                 return;
             };
             let v = &self.eigen.vectors;
-            let vs = Matrix6::from_fn(|r, c| ks[r] * v[(r, c)]); // K^{1/2} U
+            // K^{1/2} U, row-major (rows r, modes k), and the modes' weights.
+            let mut vs = [[0.0f64; 6]; 6];
+            for (r, row) in vs.iter_mut().enumerate() {
+                for (k, x) in row.iter_mut().enumerate() {
+                    *x = ks[r] * v[(r, k)];
+                }
+            }
+            let inv: [f64; 6] = std::array::from_fn(|k| inv[k]);
             let inv_sqrt = inv.map(f64::sqrt);
             // Λ = vs diag(inv) vs^T and Λ # K = vs diag(inv^½) vs^T, both symmetric:
             // the 21 entries of the lower triangle, each a sum over the 6 modes.
+            let (mut lam, mut dun) = ([[0.0f64; 6]; 6], [[0.0f64; 6]; 6]);
             for r in 0..6 {
                 for c in 0..=r {
                     let (mut l, mut d) = (0.0, 0.0);
                     for k in 0..6 {
-                        let x = vs[(r, k)] * vs[(c, k)];
+                        let x = vs[r][k] * vs[c][k];
                         l += x * inv[k];
                         d += x * inv_sqrt[k];
                     }
-                    (self.lambda[(r, c)], self.lambda[(c, r)]) = (l, l);
-                    (self.d_unit[(r, c)], self.d_unit[(c, r)]) = (d, d);
+                    (lam[r][c], lam[c][r]) = (l, l);
+                    (dun[r][c], dun[c][r]) = (d, d);
                 }
             }
+            self.lambda = Matrix6::from_fn(|r, c| lam[r][c]);
+            self.d_unit = Matrix6::from_fn(|r, c| dun[r][c]);
             return;
         } else {
-            let Some((inv, v)) = floored_inverse_eigen(&a) else {
+            let k = Vector6::from(k);
+            let Some((inv, v)) = floored_inverse_eigen(&Matrix6::from_fn(|r, c| a[r][c])) else {
                 self.clear();
                 return;
             };
@@ -257,7 +270,7 @@ mod tests {
         let mut comp = vec![SpatialInertia::zero(); 7];
         let k = Vector6::new(2000.0, 2000.0, 2000.0, 100.0, 100.0, 100.0);
         let mut ti = TaskInertia::new(7);
-        let (mut t_warm, mut t_ref, mut sweeps, mut worst) = (0.0, 0.0, 0usize, 0.0f64);
+        let (mut t_warm, mut t_ref, mut sweeps, mut rotations, mut worst) = (0.0, 0.0, 0usize, 0usize, 0.0f64);
         let steps = 20_000;
         for s in 0..steps {
             let t = s as f64 * 1e-3;
@@ -271,6 +284,7 @@ mod tests {
             ti.update(jac.as_slice(), m.as_slice(), &k);
             t_warm += t0.elapsed().as_secs_f64();
             sweeps += ti.eigen.sweeps;
+            rotations += ti.eigen.rotations;
             let a = &jac * m.clone().try_inverse().unwrap() * jac.transpose();
             let ks = k.map(f64::sqrt);
             let g = Matrix6::from_fn(|r, c| ks[r] * a[(r, c)] * ks[c]);
@@ -282,9 +296,10 @@ mod tests {
             worst = worst.max((lam - ti.lambda).amax() / lam.amax());
         }
         println!(
-            "TaskInertia::update {:.0} ns (mean sweeps {:.2}), nalgebra SymmetricEigen alone {:.0} ns; max rel. diff of Λ {worst:.1e}",
+            "TaskInertia::update {:.0} ns (mean sweeps {:.2}, rotations {:.1}), nalgebra SymmetricEigen alone {:.0} ns; max rel. diff of Λ {worst:.1e}",
             t_warm / steps as f64 * 1e9,
             sweeps as f64 / steps as f64,
+            rotations as f64 / steps as f64,
             t_ref / steps as f64 * 1e9
         );
         assert!(worst < 1e-10);
