@@ -12,7 +12,7 @@
 use super::kinematics::LinkJoint;
 use nalgebra::{UnitQuaternion, Vector3};
 use pa_graph_engine::record::{DerivedChannel, Publisher};
-use serde_json::{json, Value};
+use serde::Serialize;
 
 /// Foxglove's `foxglove.FrameTransform` JSON schema.
 pub const FRAME_TRANSFORM_SCHEMA: &str = include_str!("../../docs/foxglove/schemas/FrameTransform.json");
@@ -53,33 +53,153 @@ pub struct Topics {
     pub force: Option<String>,
 }
 
-fn stamp(t: u64) -> Value {
-    json!({"sec": t / 1_000_000_000, "nsec": t % 1_000_000_000})
+// The messages as typed structs, serialised straight to JSON text: the same bytes as the
+// `serde_json::Value` trees built before (their maps sorted their keys, so every struct's fields
+// are in alphabetical order), without building and dropping a tree of maps for every message
+// (that was half of the recorder's writer thread on Experiment 1).
+
+/// An empty JSON array.
+type None0 = [u8; 0];
+
+#[derive(Serialize)]
+struct Stamp {
+    nsec: u64,
+    sec: u64,
 }
 
-fn v3(v: &Vector3<f64>) -> Value {
-    json!({"x": v.x, "y": v.y, "z": v.z})
+fn stamp(t: u64) -> Stamp {
+    Stamp { nsec: t % 1_000_000_000, sec: t / 1_000_000_000 }
 }
 
-fn quat(q: &UnitQuaternion<f64>) -> Value {
-    json!({"x": q.i, "y": q.j, "z": q.k, "w": q.w})
+#[derive(Serialize)]
+struct V3 {
+    x: f64,
+    y: f64,
+    z: f64,
 }
 
-fn pose(p: &Vector3<f64>, q: &UnitQuaternion<f64>) -> Value {
-    json!({"position": v3(p), "orientation": quat(q)})
+fn v3(v: &Vector3<f64>) -> V3 {
+    V3 { x: v.x, y: v.y, z: v.z }
 }
 
-fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
-    json!({"r": r, "g": g, "b": b, "a": a})
+#[derive(Serialize)]
+struct Quat {
+    w: f64,
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+fn quat(q: &UnitQuaternion<f64>) -> Quat {
+    Quat { w: q.w, x: q.i, y: q.j, z: q.k }
+}
+
+#[derive(Serialize)]
+struct Pose {
+    orientation: Quat,
+    position: V3,
+}
+
+fn pose(p: &Vector3<f64>, q: &UnitQuaternion<f64>) -> Pose {
+    Pose { orientation: quat(q), position: v3(p) }
+}
+
+#[derive(Serialize)]
+struct Color {
+    a: f64,
+    b: f64,
+    g: f64,
+    r: f64,
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+    Color { a, b, g, r }
+}
+
+/// `foxglove.FrameTransform`.
+#[derive(Serialize)]
+struct Transform<'a> {
+    child_frame_id: &'a str,
+    parent_frame_id: &'a str,
+    rotation: Quat,
+    timestamp: Stamp,
+    translation: V3,
+}
+
+#[derive(Serialize)]
+struct Cube {
+    color: Color,
+    pose: Pose,
+    size: V3,
+}
+
+#[derive(Serialize)]
+struct Arrow {
+    color: Color,
+    head_diameter: f64,
+    head_length: f64,
+    pose: Pose,
+    shaft_diameter: f64,
+    shaft_length: f64,
 }
 
 /// A scene entity with every field of Foxglove's schema (empty lists for unused primitives).
-fn entity(t: u64, frame: &str, id: &str, arrows: Vec<Value>, cubes: Vec<Value>) -> Value {
-    json!({
-        "timestamp": stamp(t), "frame_id": frame, "id": id, "lifetime": {"sec": 0, "nsec": 0},
-        "frame_locked": false, "metadata": [], "arrows": arrows, "cubes": cubes, "spheres": [],
-        "cylinders": [], "lines": [], "triangles": [], "texts": [], "models": [],
-    })
+#[derive(Serialize)]
+struct Entity<'a> {
+    arrows: Vec<Arrow>,
+    cubes: Vec<Cube>,
+    cylinders: None0,
+    frame_id: &'a str,
+    frame_locked: bool,
+    id: &'a str,
+    lifetime: Stamp,
+    lines: None0,
+    metadata: None0,
+    models: None0,
+    spheres: None0,
+    texts: None0,
+    timestamp: Stamp,
+    triangles: None0,
+}
+
+fn entity<'a>(t: u64, frame: &'a str, id: &'a str, arrows: Vec<Arrow>, cubes: Vec<Cube>) -> Entity<'a> {
+    Entity {
+        arrows,
+        cubes,
+        cylinders: [],
+        frame_id: frame,
+        frame_locked: false,
+        id,
+        lifetime: Stamp { nsec: 0, sec: 0 },
+        lines: [],
+        metadata: [],
+        models: [],
+        spheres: [],
+        texts: [],
+        timestamp: stamp(t),
+        triangles: [],
+    }
+}
+
+/// `foxglove.SceneUpdate`.
+#[derive(Serialize)]
+struct SceneUpdate<'a> {
+    deletions: None0,
+    entities: Vec<Entity<'a>>,
+}
+
+/// `std_msgs/String`.
+#[derive(Serialize)]
+struct Text<'a> {
+    data: &'a str,
+}
+
+/// `value` as compact JSON into `buf` (cleared first).
+fn to_json<'b>(buf: &'b mut Vec<u8>, value: &impl Serialize) -> &'b [u8] {
+    buf.clear();
+    // Serialising these structs to memory cannot fail.
+    let _ = serde_json::to_writer(&mut *buf, value);
+    buf
 }
 
 /// The rotation taking `from` to `to` (both non-zero).
@@ -92,16 +212,16 @@ fn turn(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
 }
 
 impl Scene {
-    /// Every link's transform at angles `q`, as `/tf` messages.
-    pub fn transforms(&self, t: u64, q: &[f64]) -> Vec<Value> {
-        self.joints
-            .iter()
-            .map(|j| {
-                let (p, r) = j.pose(q);
-                json!({"timestamp": stamp(t), "parent_frame_id": j.parent, "child_frame_id": j.child,
-                       "translation": v3(&p), "rotation": quat(&r)})
-            })
-            .collect()
+    /// Link `j`'s transform at angles `q`, as a `/tf` message.
+    fn transform<'a>(t: u64, j: &'a LinkJoint, q: &[f64]) -> Transform<'a> {
+        let (p, r) = j.pose(q);
+        Transform {
+            child_frame_id: &j.child,
+            parent_frame_id: &j.parent,
+            rotation: quat(&r),
+            timestamp: stamp(t),
+            translation: v3(&p),
+        }
     }
 
     /// The tip link's position in the base frame at angles `q`.
@@ -119,27 +239,35 @@ impl Scene {
         p
     }
 
-    fn scene(&self, t: u64, q: &[f64], inputs: &[&[f64]]) -> Value {
+    fn scene(&self, t: u64, q: &[f64], inputs: &[&[f64]]) -> SceneUpdate<'_> {
         let mut entities = Vec::new();
         let mut k = 1;
         if self.topics.surface.is_some() {
             let (n, point) = (Vector3::from_column_slice(inputs[k]), Vector3::from_column_slice(inputs[k + 1]));
             k += 2;
             let r = turn(&Vector3::z(), &n);
-            let cube = json!({"pose": pose(&point, &r), "size": {"x": PLATE_SIDE, "y": PLATE_SIDE, "z": 0.002},
-                              "color": color(0.6, 0.7, 0.8, 0.6)});
+            let cube = Cube {
+                color: color(0.6, 0.7, 0.8, 0.6),
+                pose: pose(&point, &r),
+                size: V3 { x: PLATE_SIDE, y: PLATE_SIDE, z: 0.002 },
+            };
             entities.push(entity(t, &self.base, "surface", vec![], vec![cube]));
         }
         if self.topics.force.is_some() {
             let f = Vector3::from_column_slice(inputs[k]);
             let tip = self.tip_position(q);
             let r = if f.norm() > 1e-9 { turn(&Vector3::x(), &f) } else { UnitQuaternion::identity() };
-            let arrow = json!({"pose": pose(&tip, &r), "shaft_length": f.norm() * ARROW_M_PER_N,
-                               "shaft_diameter": 0.008, "head_length": 0.02, "head_diameter": 0.02,
-                               "color": color(0.9, 0.2, 0.1, 1.0)});
+            let arrow = Arrow {
+                color: color(0.9, 0.2, 0.1, 1.0),
+                head_diameter: 0.02,
+                head_length: 0.02,
+                pose: pose(&tip, &r),
+                shaft_diameter: 0.008,
+                shaft_length: f.norm() * ARROW_M_PER_N,
+            };
             entities.push(entity(t, &self.base, "force", vec![arrow], vec![]));
         }
-        json!({"deletions": [], "entities": entities})
+        SceneUpdate { deletions: [], entities }
     }
 }
 
@@ -170,15 +298,16 @@ impl Publisher for Scene {
         if !tick.is_multiple_of(self.every) {
             return;
         }
+        let mut buf = Vec::with_capacity(1024);
         if tick == 0 {
-            emit(2, json!({"data": self.urdf}).to_string().as_bytes());
+            emit(2, to_json(&mut buf, &Text { data: &self.urdf }));
         }
         let q = inputs[0];
-        for tf in self.transforms(t, q) {
-            emit(0, tf.to_string().as_bytes());
+        for j in &self.joints {
+            emit(0, to_json(&mut buf, &Self::transform(t, j, q)));
         }
         if self.topics.surface.is_some() || self.topics.force.is_some() {
-            emit(1, self.scene(t, q, inputs).to_string().as_bytes());
+            emit(1, to_json(&mut buf, &self.scene(t, q, inputs)));
         }
     }
 }

@@ -37,6 +37,7 @@
 //! `mcap` Python reader: `pip install mcap zstandard`).
 
 mod channel;
+mod chunk;
 mod error;
 mod extras;
 mod json;

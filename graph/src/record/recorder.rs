@@ -9,6 +9,7 @@ use super::queue::{frame_queue, FrameProducer, HEADER};
 use super::writer::Output;
 use super::writer::{Sink, Written};
 use super::{RecordMeta, RecordStats};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -28,6 +29,61 @@ struct Due {
     every: u64,
 }
 
+/// Largest period of the due pattern (the least common multiple of the channels' `every`) that
+/// [`Schedule`] tabulates.
+const MAX_PERIOD: u64 = 4096;
+
+/// Which slots are recorded on a tick, tabulated by the tick's phase in the due pattern's
+/// period: the tick thread then finds a tick's frame without a division per channel (on
+/// Experiment 1, 29 channels every 10 ticks: 29 `u64` divisions on every tick before).
+struct Schedule {
+    /// The least common multiple of every channel's `every`.
+    period: u64,
+    /// Per phase: whether a channel is due (it may have no slots), its values' count and its
+    /// runs of consecutive slots (a range of `runs`).
+    frames: Vec<(bool, usize, Range<usize>)>,
+    /// (first slot, slots): the due channels' values, adjacent channels merged.
+    runs: Vec<(usize, usize)>,
+    /// The phase of the tick after the last recorded one (`next_tick % period`).
+    phase: u64,
+}
+
+impl Schedule {
+    /// The table for `due`, or `None` if its period exceeds [`MAX_PERIOD`].
+    fn new(due: &[Due]) -> Option<Self> {
+        fn gcd(a: u64, b: u64) -> u64 {
+            if b == 0 {
+                a
+            } else {
+                gcd(b, a % b)
+            }
+        }
+        let mut period = 1u64;
+        for c in due {
+            period = (period / gcd(period, c.every)).checked_mul(c.every)?;
+            if period > MAX_PERIOD {
+                return None;
+            }
+        }
+        let (mut frames, mut runs) = (Vec::new(), Vec::<(usize, usize)>::new());
+        for phase in 0..period {
+            let first = runs.len();
+            let (mut any, mut n) = (false, 0);
+            for c in due.iter().filter(|c| phase.is_multiple_of(c.every)) {
+                any = true;
+                n += c.width;
+                let open = runs.len() > first;
+                match runs.last_mut() {
+                    Some((start, len)) if open && *start + *len == c.offset => *len += c.width,
+                    _ => runs.push((c.offset, c.width)),
+                }
+            }
+            frames.push((any, n, first..runs.len()));
+        }
+        Some(Self { period, frames, runs, phase: 0 })
+    }
+}
+
 /// Records signals of a running diagram to an MCAP file (see the [module](super) for the
 /// format). Create it before tick 0, call [`record`](Self::record) once per tick, then
 /// [`finish`](Self::finish). Dropping it without `finish` still completes the file, but errors
@@ -35,6 +91,7 @@ struct Due {
 pub struct Recorder {
     path: PathBuf,
     due: Vec<Due>,
+    schedule: Option<Schedule>,
     min_len: usize,
     next_tick: u64,
     queue: FrameProducer,
@@ -125,8 +182,10 @@ impl Recorder {
             .map_err(|source| RecordError::Create { path: path.to_path_buf(), source })?;
         queue.set_writer(writer.thread().clone());
         let min_len = channels.iter().map(|c| c.offset + c.width()).max().unwrap_or(0);
-        let due = channels.iter().map(|c| Due { offset: c.offset, width: c.width(), every: c.every }).collect();
-        Ok(Self { path: path.to_path_buf(), due, min_len, next_tick: 0, queue, writer: Some(writer), failed })
+        let due: Vec<Due> =
+            channels.iter().map(|c| Due { offset: c.offset, width: c.width(), every: c.every }).collect();
+        let schedule = Schedule::new(&due);
+        Ok(Self { path: path.to_path_buf(), due, schedule, min_len, next_tick: 0, queue, writer: Some(writer), failed })
     }
 
     /// True once writing the file has failed (disk full, I/O error): the run should stop, and
@@ -160,6 +219,17 @@ impl Recorder {
             "recorder: tick {tick} after tick {} (ticks must increase)",
             self.next_tick.wrapping_sub(1)
         );
+        if let Some(s) = self.schedule.as_mut() {
+            let phase = if tick == self.next_tick { s.phase } else { tick % s.period };
+            s.phase = if phase + 1 == s.period { 0 } else { phase + 1 };
+            self.next_tick = tick + 1;
+            let (any, n, runs) = s.frames[phase as usize].clone();
+            if any {
+                let values = s.runs[runs].iter().flat_map(|&(o, len)| signals[o..o + len].iter().copied());
+                self.queue.push(tick, n, values);
+            }
+            return;
+        }
         self.next_tick = tick + 1;
         let due = || self.due.iter().filter(move |c| tick.is_multiple_of(c.every));
         if due().next().is_none() {

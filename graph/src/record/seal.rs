@@ -67,24 +67,24 @@ pub(crate) struct Sealed {
 
 /// A complete chunk: its index, and its messages per channel and time bounds (from its message
 /// indexes).
-struct Chunk {
-    index: ChunkIndex,
-    counts: BTreeMap<u16, u64>,
-    bounds: Option<(u64, u64)>,
+pub(crate) struct Chunk {
+    pub index: ChunkIndex,
+    pub counts: BTreeMap<u16, u64>,
+    pub bounds: Option<(u64, u64)>,
 }
 
 /// The indexes of the records before the cut.
 #[derive(Default)]
-struct Indexes {
-    chunks: Vec<Chunk>,
-    attachments: Vec<AttachmentIndex>,
-    metadata: Vec<MetadataIndex>,
+pub(crate) struct Indexes {
+    pub chunks: Vec<Chunk>,
+    pub attachments: Vec<AttachmentIndex>,
+    pub metadata: Vec<MetadataIndex>,
 }
 
 /// Reads the top-level records of `file` from the end of the magic up to `good` (the end of the
 /// last record known complete) and indexes them. Returns the indexes and where the last complete
 /// record ends.
-fn index(mut file: &mut dyn Output, good: u64) -> io::Result<(Indexes, u64)> {
+pub(crate) fn index(mut file: &mut dyn Output, good: u64) -> io::Result<(Indexes, u64)> {
     let mut ix = Indexes::default();
     let mut at = mcap::MAGIC.len() as u64;
     while at + 9 <= good {
@@ -199,7 +199,7 @@ pub(crate) fn seal(file: &mut dyn Output, good: u64, registry: &Registry) -> io:
 
 /// The data end, summary section, summary offsets, footer and magic of a file whose data section
 /// ends at `cut` and holds `ix`.
-fn summary(ix: &Indexes, cut: u64, registry: &Registry) -> Vec<u8> {
+pub(crate) fn summary(ix: &Indexes, cut: u64, registry: &Registry) -> Vec<u8> {
     let mut out = Vec::new();
     record(&mut out, op::DATA_END, &bytes(&DataEnd { data_section_crc: 0 }));
     let summary_start = cut + out.len() as u64;

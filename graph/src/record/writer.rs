@@ -1,20 +1,22 @@
-//! The writer: opens the MCAP file (header, metadata, schemas, channels: on the caller's thread,
-//! so that a bad path fails in [`Recorder::create`](super::Recorder::create)), then, on its own
-//! thread, turns queued frames into JSON messages and writes the summary at the end.
+//! The writer: opens the MCAP file (header, metadata, schemas, channels, with the `mcap` crate's
+//! writer, on the caller's thread, so that a bad path fails in
+//! [`Recorder::create`](super::Recorder::create)), then, on its own thread, turns queued frames
+//! into JSON messages, writes them in chunks ([`Chunks`]) and the summary at the end.
 //!
 //! Everything in the file derives from the diagram and the values: channel ids follow the spec
 //! order, chunks close at a fixed uncompressed size, zstd runs single-threaded (its output does
 //! not depend on the machine's core count) and no wall-clock time is written.
 
 use super::channel::{time_ns, ChannelSpec};
+use super::chunk::Chunks;
 use super::error::RecordError;
 use super::extras::{Extras, Publisher, Tee};
 use super::json;
 use super::queue::{FrameConsumer, Pop};
-use super::seal::{seal, Registry};
+use super::seal::{index, seal, Registry};
 use super::RecordMeta;
 use crate::port::PortType;
-use mcap::records::{MessageHeader, Metadata};
+use mcap::records::Metadata;
 use mcap::{Compression, McapError, WriteOptions};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -98,7 +100,10 @@ struct SinkChannel {
 /// An open recording file.
 pub(crate) struct Sink {
     path: PathBuf,
-    mcap: mcap::Writer<BufWriter<Tracked>>,
+    /// The file, after the records the `mcap` writer wrote.
+    out: BufWriter<Tracked>,
+    /// The messages' chunks and the indexes for the summary.
+    chunks: Chunks,
     /// End of the bytes known to be in the file (see [`Tracked`]).
     flushed: Arc<AtomicU64>,
     /// The schemas and channels, for [`seal`].
@@ -255,9 +260,26 @@ impl Sink {
         // The header, metadata and attachments into the file: a file that cannot take them fails
         // here, before tick 0, and a later failure keeps them.
         mcap.flush().map_err(write_err)?;
+        // From here on the chunks are written by hand ([`Chunks`]), after the records above,
+        // which are indexed for the summary from the file itself.
+        let mut out = mcap.into_inner();
+        let io_err = |e: std::io::Error| write_err(McapError::Io(e));
+        out.flush().map_err(io_err)?;
+        let tracked = out.get_mut();
+        let end = tracked.end;
+        let (indexes, at) = index(&mut *tracked.inner, end).map_err(io_err)?;
+        tracked.pos = tracked.inner.seek(SeekFrom::Start(end)).map_err(io_err)?;
+        if at != end {
+            return Err(RecordError::Malformed {
+                path: path.to_path_buf(),
+                reason: format!("internal error: the file's first records end at byte {at}, not {end}"),
+            });
+        }
+        let chunks = Chunks::new(end, indexes).map_err(io_err)?;
         Ok(Self {
             path: path.to_path_buf(),
-            mcap,
+            out,
+            chunks,
             flushed,
             registry,
             channels,
@@ -280,7 +302,7 @@ impl Sink {
     /// Writes one message per channel due on `tick`, in channel order.
     fn write_frame(&mut self, tick: u64, frame: &[f64]) -> Result<(), McapError> {
         if tick > 0 && tick.is_multiple_of(self.ticks_per_chunk) {
-            self.mcap.flush()?; // closes the chunk of the past second and writes it to the file
+            self.flush_chunk()?; // closes the chunk of the past second and writes it to the file
         }
         let t = time_ns(tick, self.rate_hz);
         let mut values = frame;
@@ -290,8 +312,10 @@ impl Sink {
             if !json::write_message(&mut self.json, c.ty, v) && self.non_finite.is_none() {
                 self.non_finite = Some((c.topic.clone(), tick));
             }
-            let header = MessageHeader { channel_id: c.id, sequence: c.sequence, log_time: t, publish_time: t };
-            self.mcap.write_to_known_channel(&header, self.json.as_bytes())?;
+            if self.chunks.open_len() as u64 > CHUNK_SIZE {
+                self.chunks.close(&mut self.out)?;
+            }
+            self.chunks.message(c.id, c.sequence, t, self.json.as_bytes());
             for tee in &mut self.tees {
                 tee.message(i, t, self.json.as_bytes());
             }
@@ -317,17 +341,20 @@ impl Sink {
             let Some(inputs) = d.inputs.iter().map(|&i| slices[i]).collect::<Option<Vec<&[f64]>>>() else {
                 continue;
             };
-            let (mcap, messages, tees) = (&mut self.mcap, &mut self.messages, &mut self.tees);
+            let (chunks, out, messages, tees) = (&mut self.chunks, &mut self.out, &mut self.messages, &mut self.tees);
             let (ids, sequences, first) = (&d.ids, &mut d.sequences, d.first);
             d.publisher.publish(tick, t, &inputs, &mut |k, data| {
                 for tee in tees.iter_mut() {
                     tee.message(first + k, t, data);
                 }
-                let header = MessageHeader { channel_id: ids[k], sequence: sequences[k], log_time: t, publish_time: t };
+                let sequence = sequences[k];
                 sequences[k] = sequences[k].wrapping_add(1);
                 *messages += 1;
+                if result.is_ok() && chunks.open_len() as u64 > CHUNK_SIZE {
+                    result = chunks.close(out).map_err(McapError::Io);
+                }
                 if result.is_ok() {
-                    result = mcap.write_to_known_channel(&header, data);
+                    chunks.message(ids[k], sequence, t, data);
                 }
             });
         }
@@ -371,13 +398,24 @@ impl Sink {
         }
     }
 
+    /// Closes the open chunk and writes it to the file (the flush marks the file complete up to
+    /// there, see [`Tracked`]).
+    fn flush_chunk(&mut self) -> Result<(), McapError> {
+        self.chunks.close(&mut self.out)?;
+        self.out.flush()?;
+        Ok(())
+    }
+
     /// Writes the summary and closes the file; if that fails (the disk filled up with the last
     /// chunk or the summary), seals it ([`sealed`]).
     fn close(mut self) -> Result<Written, RecordError> {
-        if let Err(source) = self.mcap.finish() {
-            return Err(self.seal(source));
+        if let Err(e) = self.flush_chunk() {
+            return Err(self.seal(e));
         }
-        let mut buffered = self.mcap.into_inner();
+        if let Err(e) = self.chunks.finish(&mut self.out, &self.registry) {
+            return Err(self.seal(McapError::Io(e)));
+        }
+        let mut buffered = self.out;
         if let Err(e) = buffered.flush() {
             return Err(sealed(self.path, &self.registry, &self.flushed, buffered, McapError::Io(e)));
         }
@@ -393,7 +431,7 @@ impl Sink {
 
     /// After the write error `source`: [`sealed`].
     fn seal(self, source: McapError) -> RecordError {
-        sealed(self.path, &self.registry, &self.flushed, self.mcap.into_inner(), source)
+        sealed(self.path, &self.registry, &self.flushed, self.out, source)
     }
 }
 
