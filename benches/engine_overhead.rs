@@ -116,7 +116,9 @@ fn bench(c: &mut Criterion<ThreadCpu>) {
     g.bench_function("block_cores_by_hand_10k_ticks", |b| {
         b.iter(|| black_box(by_cores(black_box(TICKS), black_box(1.0))))
     });
-    // Each diagram run starts from a freshly built simulation (not timed).
+    // Each diagram run starts from a freshly built simulation; building it and dropping it
+    // (its blocks, its compiled code's executable memory given back to the OS) are not timed:
+    // the routine returns the simulation, and criterion drops the outputs after the clock stops.
     let timed = |b: &mut criterion::Bencher<ThreadCpu>, make: fn() -> Simulation, step_by_step: bool| {
         b.iter_batched(
             make,
@@ -126,7 +128,8 @@ fn bench(c: &mut Criterion<ThreadCpu>) {
                 } else {
                     sim.run().unwrap();
                 }
-                black_box(sim.signals()[0])
+                black_box(sim.signals()[0]);
+                sim
             },
             criterion::BatchSize::LargeInput,
         )

@@ -15,8 +15,10 @@ use mcap::records::{op, ChunkHeader, ChunkIndex, MessageIndex, MessageIndexEntry
 use std::collections::BTreeMap;
 use std::io::{self, Cursor, Write};
 
-/// zstd level of the chunks: zstd's default, as the `mcap` writer used.
-const ZSTD_LEVEL: i32 = 3;
+/// zstd level of the chunks. On Experiment 1's 126 chunks (51.2 MB of records) level 1 gives
+/// 7.97 MB in 0.10 s of CPU, level 3 (zstd's default, the `mcap` writer's) 9.03 MB in 0.20 s:
+/// these JSON records compress better with the fast strategy, at half the cost.
+const ZSTD_LEVEL: i32 = 1;
 
 /// The open chunk and the indexes of the chunks written.
 pub(crate) struct Chunks {

@@ -438,3 +438,34 @@ fn a_file_that_cannot_be_cut_is_reported_as_not_finalised() {
     assert!(!r.complete && r.messages > 0, "{r:?}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn due_patterns_too_long_to_tabulate_and_skipped_ticks_record_the_same() {
+    // `every` 4099 and 2: their period (8198 ticks) exceeds the tick thread's table, so the
+    // recorder tests each channel on each tick; `every` 3 and 2 are tabulated (period 6). Both
+    // with ticks skipped (the phase is then recomputed) and an empty vector channel.
+    let dir = scratch_dir("schedule");
+    for (slow, path) in [(4099u64, dir.join("untabulated.mcap")), (3, dir.join("tabulated.mcap"))] {
+        let specs = vec![
+            ChannelSpec { topic: "/a/y".into(), ty: PortType::F64, offset: 0, every: slow },
+            ChannelSpec { topic: "/b/y".into(), ty: PortType::Vec3, offset: 1, every: 2 },
+            ChannelSpec { topic: "/c/y".into(), ty: PortType::Vector(0), offset: 4, every: 5 },
+        ];
+        let mut rec = Recorder::create(&path, &meta(), specs).unwrap();
+        let ticks: Vec<u64> = (0..10_000u64).filter(|t| t % 7 != 3).collect();
+        for &tick in &ticks {
+            let t = tick as f64;
+            rec.record(tick, &[t, t + 0.25, -t, t * 0.5]);
+        }
+        rec.finish().unwrap();
+        let r = read(&path).unwrap();
+        let due = |every: u64| ticks.iter().copied().filter(move |t| t % every == 0);
+        let a = r.series("/a/y").unwrap();
+        assert_eq!(a.column(0).unwrap(), due(slow).map(|t| t as f64).collect::<Vec<_>>(), "every {slow}");
+        let b = r.series("/b/y").unwrap();
+        let expected: Vec<Vec<f64>> = due(2).map(|t| t as f64).map(|t| vec![t + 0.25, -t, t * 0.5]).collect();
+        assert_eq!(b.values, expected);
+        assert_eq!(r.series("/c/y").unwrap().values.len(), due(5).count());
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
