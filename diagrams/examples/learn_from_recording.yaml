@@ -53,8 +53,8 @@ blocks:
   oscillators:
     kind: afo_bank
     inputs: {p: plane.p_s, kappa: kappa.kappa, hold: hold.y}
-  frequency:
-    kind: frequency_extractor
+  frequency:                          # eq. (9), Omega corrected after a grab (as fig2.yaml)
+    kind: reseeded_frequency
     inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: hold.y}
   centre:                             # the DMP's anchor g in the base frame (as fig2.yaml)
     kind: afo_bank
