@@ -207,11 +207,11 @@ fn envelope_ci_subset_passes() {
     }
 }
 
-/// Names of the CI subset: one or two per class that passes (the `grab` class has none yet;
-/// README, "Sweeps"). The noise ones: F/T noise and tremor together, and F/T noise through the
+/// Names of the CI subset: one or two per class that passes (README, "Sweeps"; the `grab` one
+/// passes since eq. (9)'s Omega is corrected after a grab, `reseeded_frequency`). The noise ones: F/T noise and tremor together, and F/T noise through the
 /// pause (they failed `kappa_before_demo` until the person felt a low-passed force and eq. (4)
 /// rose only with a pattern and the DMP's anchor stopped following the still tool).
-const CI_SUBSET: [&str; 15] = [
+const CI_SUBSET: [&str; 16] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -227,4 +227,5 @@ const CI_SUBSET: [&str; 15] = [
     "let_go_at_kappa0.7",
     "noise_both_seed4",
     "noise_pause_ft0.5_seed2",
+    "grab40_figure8_T4.0",
 ];

@@ -81,8 +81,8 @@ fn experiment_1_learns_takes_over_and_adapts_to_the_rotated_surface() {
     assert!(force_err < 1.0);
     assert!((mean_alone - mean_demo).abs() < 1.0);
 
-    // The grab: kappa from >= 0.99 to <= 0.1 within 1 s; the figure-8 taken over within 6 of
-    // its periods, with Omega at its fundamental.
+    // The grab: kappa from >= 0.99 to <= 0.1 within 1 s; the figure-8 taken over within 4 of
+    // its periods (issue #9; the paper: 2-3), with Omega at its fundamental.
     let k_before = r.f("/kappa/kappa", t_grab - 0.02);
     let t_drop = r.first("/kappa/kappa", t_grab, |k| k <= 0.1).expect("kappa drops");
     eprintln!("grab: kappa {k_before:.3} -> 0.1 in {:.3} s", t_drop - t_grab);
@@ -94,8 +94,9 @@ fn experiment_1_learns_takes_over_and_adapts_to_the_rotated_surface() {
         "figure-8: kappa 0.99 after {:.2} periods, Omega {omega_8:.4} (fundamental {w_eight:.4})",
         (t_8 - t_grab) / T_EIGHT
     );
-    // 6 periods until the DMP's anchor was held (4.45 then); issue #9 asks for 4 (not reached)
-    assert!(t_8 - t_grab <= 5.0 * T_EIGHT);
+    // 6 periods until the DMP's anchor was held (4.45 then), 5 until eq. (9)'s Omega was
+    // corrected after the grab (`reseeded_frequency`: 3.72)
+    assert!(t_8 - t_grab <= 4.0 * T_EIGHT);
     assert!((omega_8 - w_eight).abs() / w_eight < 0.03);
 
     // The pause keeps kappa and everything learned: frozen bit for bit while the task is held.
