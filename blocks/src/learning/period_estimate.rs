@@ -17,7 +17,9 @@
 //!   swing's asymmetry (the recorded figure-8s' long axis had half periods 7 % apart), the
 //!   test only rejects an extremum of the grab's transient (measured: 14-40 % apart);
 //!
-//! and afterwards updated at every extremum where one of these holds. Each axis has its
+//! and afterwards updated at every extremum where one of these holds. Where both hold at
+//! once the estimate is also *strict* (`strict_omega`), a reference `reseeded_frequency`
+//! lends the other axes (whose latest half period, `last_half`, must match it). Each axis has its
 //! own frequency: a figure-8's short axis swings at twice the long axis' frequency and is
 //! estimated there, as the oscillators lock (`frequency_extractor`'s eq. (9) then takes
 //! the fundamental).
@@ -52,6 +54,9 @@ pub struct ExtremaPeriod {
     halves: [f64; 2],
     fulls: [f64; 2],
     omega: Option<f64>,
+    /// The last estimate validated by both criteria at once (its two full periods and its two
+    /// half periods agree): a reference for the other axes (`reseeded_frequency`).
+    strict: Option<f64>,
 }
 
 impl ExtremaPeriod {
@@ -70,6 +75,7 @@ impl ExtremaPeriod {
             halves: [0.0; 2],
             fulls: [0.0; 2],
             omega: None,
+            strict: None,
         }
     }
 
@@ -81,6 +87,16 @@ impl ExtremaPeriod {
     /// The estimated angular frequency `2 pi / T` (rad/s), once valid.
     pub fn omega(&self) -> Option<f64> {
         self.omega
+    }
+
+    /// The estimate validated by two full and two half periods at once (`TAU / T`), if any.
+    pub fn strict_omega(&self) -> Option<f64> {
+        self.strict
+    }
+
+    /// The latest half period (s), once one was measured.
+    pub fn last_half(&self) -> Option<f64> {
+        (self.halves[1] > 0.0).then_some(self.halves[1])
     }
 
     /// Adds the sample `x` taken at time `t` (s).
@@ -114,6 +130,9 @@ impl ExtremaPeriod {
             self.fulls = [self.fulls[1], t - t_s];
         }
         let agree = |a: f64, b: f64, tol: f64| a > 0.0 && b > 0.0 && (a - b).abs() <= tol * b;
+        if agree(self.fulls[0], self.fulls[1], self.agree) && agree(self.halves[0], self.halves[1], self.agree_half) {
+            self.strict = Some(TAU / (0.5 * (self.fulls[0] + self.fulls[1])));
+        }
         let period = if agree(self.fulls[0], self.fulls[1], self.agree) {
             Some(0.5 * (self.fulls[0] + self.fulls[1]))
         } else if agree(self.halves[0], self.halves[1], self.agree_half) {
@@ -186,6 +205,28 @@ mod tests {
         eprintln!("figure-8 after the circle: estimate valid after {:.2} (x), {:.2} (y) periods", delay[0], delay[1]);
         // x: extrema at 1/4, 3/4, 5/4 periods (and a band to confirm): valid by 1.5 periods.
         assert!(delay[0] < 1.5 && delay[1] < 1.0, "{delay:?}");
+    }
+
+    #[test]
+    fn a_strict_estimate_needs_both_full_and_half_periods_to_agree() {
+        // A 4 s sine whose half periods alternate 1.7 s / 2.3 s (an asymmetric swing): its
+        // full periods agree, its half periods do not, so it is valid but never strict.
+        let mut e = est();
+        let mut pure = est();
+        let (t_rise, t_fall) = (1.7, 2.3);
+        for k in 0..30_000 {
+            let t = k as f64 * 0.001;
+            let s = t % 4.0;
+            let phase = if s < t_rise { s / t_rise * 0.5 } else { 0.5 + (s - t_rise) / t_fall * 0.5 };
+            e.push(t, 0.05 * (TAU * phase).cos());
+            pure.push(t, 0.05 * (TAU * t / 4.0).cos());
+        }
+        let w = TAU / 4.0;
+        assert!((e.omega().expect("valid") - w).abs() < 0.01 * w);
+        assert_eq!(e.strict_omega(), None);
+        assert!((pure.strict_omega().expect("strict") - w).abs() < 0.01 * w);
+        let half = pure.last_half().expect("a half period");
+        assert!((half - 2.0).abs() < 0.01, "{half}");
     }
 
     #[test]

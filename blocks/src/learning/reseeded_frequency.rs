@@ -20,7 +20,13 @@
 //!   pattern's extrema forgotten) and the estimate may take over.
 //! - Once every axis that eq. (9) weighs (sigmoid weight at least half the largest) has a
 //!   valid estimate, eq. (9) is evaluated on the estimates (`Omega_est`; the idle axis keeps
-//!   the oscillator's). While eq. (9)'s own `Omega` is more than `handback` off, the
+//!   the oscillator's). An axis without one yet takes another axis's strict estimate (its
+//!   last two full and two half periods agree, `ExtremaPeriod::strict_omega`) times 1, 1/2
+//!   or 2 when twice its own latest half period is that harmonic within `agree_half / 2`:
+//!   a figure-8's long axis needs three clean extrema (~1.25 periods after the transient),
+//!   its short axis validates its period half a fundamental period sooner, and one half
+//!   swing of the long axis then confirms the harmonic (measured on the envelope's grabs:
+//!   `grab40_figure8_T5.0` 4.23 -> 2.97 periods to kappa 0.99). While eq. (9)'s own `Omega` is more than `handback` off, the
 //!   outputs `Omega` and `omega_used` are the estimate's, updated at every extremum.
 //! - Handed back to (or left with) the paper's eq. (9) once it stays within `handback` of
 //!   the estimate for one period `2 pi / Omega_est` (passing through it is not enough: the
@@ -167,15 +173,36 @@ fn three(s: &[f64]) -> [f64; 3] {
 }
 
 impl ReseededFrequencyBlock {
+    /// Axis `i`'s frequency from its latest half period alone, when twice it is a harmonic
+    /// (1, 2 or 1/2 times) of another axis's strictly validated frequency within half of
+    /// `agree_half`: that harmonic.
+    fn cross(&self, i: usize) -> Option<f64> {
+        let half = self.axes[i].last_half()?;
+        let cand = TAU / (2.0 * half);
+        let tol = 0.5 * self.p.agree_half;
+        for (j, other) in self.axes.iter().enumerate() {
+            let Some(w) = other.strict_omega() else { continue };
+            if j == i {
+                continue;
+            }
+            for k in [1.0, 0.5, 2.0] {
+                if (cand - k * w).abs() <= tol * k * w {
+                    return Some(k * w);
+                }
+            }
+        }
+        None
+    }
+
     /// Eq. (9) on the estimates (the oscillator's frequency on an axis without one), once
     /// every axis eq. (9) weighs has an estimate.
     fn estimate(&self) -> Option<([f64; 3], f64)> {
         let w_max = self.own_p_bar.iter().copied().fold(0.0, f64::max);
         let mut mix = self.own_used;
-        for ((m, axis), &weight) in mix.iter_mut().zip(&self.axes).zip(&self.own_p_bar) {
+        for (i, (m, axis)) in mix.iter_mut().zip(&self.axes).enumerate() {
             match axis.omega() {
                 Some(w) => *m = w,
-                None if weight >= 0.5 * w_max => return None,
+                None if self.own_p_bar[i] >= 0.5 * w_max => *m = self.cross(i)?,
                 None => {}
             }
         }
@@ -332,6 +359,47 @@ mod tests {
         assert!(used && !never);
         assert!(with < 2.5, "{with}");
         assert!(with < without, "{with} vs {without}");
+    }
+
+    #[test]
+    fn a_figure8_s_long_axis_takes_its_short_axis_harmonic_before_its_own_estimate() {
+        // A 3 s circle, then from the grab at 26 s a 4 s figure-8 (x: 10 cm at the fundamental,
+        // y: 8 cm at twice it). y's periods are validated (two full and two half periods) half a
+        // fundamental period before x has three extrema: x's first half period, doubled, is
+        // y's harmonic, and the estimate is used from then on.
+        let dt = 0.001;
+        let t_grab = 26.0;
+        let w8 = TAU / 4.0;
+        let figure8 = |t: f64| {
+            if t < t_grab {
+                let w = TAU / 3.0;
+                Vector3::new(0.08 * (w * t).cos(), 0.08 * (w * t).sin(), 0.0)
+            } else {
+                let s = t - t_grab;
+                Vector3::new(0.02 + 0.10 * (w8 * s).sin(), -0.03 + 0.08 * (2.0 * w8 * s).sin(), 0.0)
+            }
+        };
+        let mut afo = bank();
+        let mut h = Harness::with_defaults::<ReseededFrequencyBlock>(dt);
+        let (mut early, mut first_used) = (false, None);
+        for k in 0..40_000 {
+            let t = k as f64 * dt;
+            let kappa = if t < 20.0 || t >= t_grab { 0.0 } else { 1.0 };
+            let p = figure8(t);
+            let omega = Vector3::new(afo.omega(0), afo.omega(1), afo.omega(2));
+            h.set_vec3("p", p).set_vec3("omega", omega).set_f64("kappa", kappa).set_bool("hold", false).tick();
+            afo.step(dt, p.as_slice(), kappa, false);
+            if t > t_grab && h.bool("reseeded") {
+                let o = h.f64("Omega");
+                assert!((o - w8).abs() < 0.01 * w8, "Omega {o} at {t} vs {w8}");
+                first_used.get_or_insert(t);
+                early |= h.get("omega_est")[0] == 0.0;
+            }
+        }
+        let first = (first_used.expect("the estimate was used") - t_grab) / 4.0;
+        eprintln!("figure-8: the estimate used from {first:.2} periods after the grab");
+        assert!(early, "x's own estimate was valid before the harmonic was used");
+        assert!(first < 1.2, "{first}");
     }
 
     #[test]
