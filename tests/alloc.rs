@@ -55,6 +55,13 @@ fn the_experiments_tick_without_allocating() {
 }
 
 #[test]
+fn the_whole_of_experiment_1_ticks_without_allocating() {
+    // Every phase of the script: the first demonstration, the takeover, the grab (where
+    // `reseeded_frequency`'s estimators take over), the pause, the rotation and the resume.
+    assert_eq!(allocations_per_run("diagrams/wipe.yaml", true, 10, 124_900), 0);
+}
+
+#[test]
 fn declared_metrics_tick_without_allocating() {
     // Every reducer and function, gates and windows, on a recorded run.
     let text = r#"
