@@ -105,7 +105,10 @@ fn start_slow_wipe(dir: &Path) -> Child {
         assert!(start.elapsed() < Duration::from_secs(60), "no recording created within 60 s");
         std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(Duration::from_millis(200)); // into the tick loop
+    // Into the first batch, early: it starts as the file is created and takes about 340 ms
+    // here (wipe.yaml at the most sub-steps, 2-core VM). Signalled 200 ms in, only 140 ms of it
+    // were left, under the premise's 150 ms, once the plant got faster.
+    std::thread::sleep(Duration::from_millis(20));
     child
 }
 
