@@ -17,6 +17,11 @@
 /// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower
 /// triangle, `m = L L^T`, the diagonal as `1 / L_ii`. Returns false if `m` is not
 /// numerically positive definite.
+///
+/// Column `j` below the diagonal is `(m_ij - Σ_{k<j} L_ik L_jk) / L_jj`, the sum taken
+/// as a column update per `k` (`k` ascending): every entry sees the same subtractions
+/// in the same order as a dot product per entry would, while the loop runs down
+/// contiguous columns (column-major), which the compiler vectorises.
 #[inline(always)]
 fn factor_n(m: &mut [f64], n: usize) -> bool {
     let m = &mut m[..n * n]; // one bounds check here, none in the loops at a fixed n
@@ -30,27 +35,34 @@ fn factor_n(m: &mut [f64], n: usize) -> bool {
         }
         let inv = 1.0 / d.sqrt();
         m[j + n * j] = inv;
-        for i in j + 1..n {
-            let mut s = m[i + n * j];
-            for k in 0..j {
-                s -= m[i + n * k] * m[j + n * k];
+        let (done, rest) = m.split_at_mut(n * j);
+        let col = &mut rest[j + 1..n];
+        for k in 0..j {
+            let l_jk = done[j + n * k];
+            let l_k = &done[n * k + j + 1..n * k + n];
+            for (c, l_ik) in col.iter_mut().zip(l_k) {
+                *c -= l_ik * l_jk;
             }
-            m[i + n * j] = s * inv;
+        }
+        for c in col.iter_mut() {
+            *c *= inv;
         }
     }
     true
 }
 
-/// Solves `L y = b` in place (`L` in the lower triangle of `l`).
+/// Solves `L y = b` in place (`L` in the lower triangle of `l`): `y_k` is final once
+/// the columns before it have been subtracted, then column `k` is subtracted from the
+/// entries below (each entry sees the subtractions in ascending `k`, as the row sums).
 #[inline(always)]
 fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
     let (l, b) = (&l[..n * n], &mut b[..n]);
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i + n * k] * b[k];
+    for k in 0..n {
+        let y_k = b[k] * l[k + n * k];
+        b[k] = y_k;
+        for (b_i, l_ik) in b[k + 1..].iter_mut().zip(&l[n * k + k + 1..n * k + n]) {
+            *b_i -= l_ik * y_k;
         }
-        b[i] = s * l[i + n * i];
     }
 }
 

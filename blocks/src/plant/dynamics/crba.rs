@@ -11,7 +11,16 @@ use nalgebra::DMatrix;
 /// triangles). `composite` is a workspace of n inertias; afterwards it holds the
 /// composite inertia of each subtree.
 pub fn crba(kin: &Kinematics, composite: &mut [SpatialInertia], m: &mut DMatrix<f64>) {
-    let n = kin.s.len();
+    // The sizes of the project's arms at a compile-time size (unrolled, no bounds
+    // checks): the same body, the same operations in the same order.
+    match kin.s.len() {
+        7 => crba_n(kin, composite, m, 7),
+        n => crba_n(kin, composite, m, n),
+    }
+}
+
+#[inline(always)]
+fn crba_n(kin: &Kinematics, composite: &mut [SpatialInertia], m: &mut DMatrix<f64>, n: usize) {
     let (s, inertia, composite) = (&kin.s[..n], &kin.inertia[..n], &mut composite[..n]);
     let m = &mut m.as_mut_slice()[..n * n]; // column-major
     let mut acc = SpatialInertia::zero();

@@ -39,6 +39,68 @@ fn coordinate_axis(a: &Vector3<f64>) -> Option<(usize, f64)> {
     })
 }
 
+/// How a joint turns its frame, decided once at construction: about coordinate axis
+/// `A` of the joint frame (columns `B`, `C`, cyclic after `A`, turn in their plane), with
+/// the axis' sign; or about a general axis (Rodrigues).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Turn {
+    /// About +-x.
+    X(f64),
+    /// About +-y.
+    Y(f64),
+    /// About +-z.
+    Z(f64),
+    /// About a general unit axis.
+    General,
+}
+
+impl Turn {
+    fn of(axis: &Vector3<f64>) -> Turn {
+        match coordinate_axis(axis) {
+            Some((0, sign)) => Turn::X(sign),
+            Some((1, sign)) => Turn::Y(sign),
+            Some((2, sign)) => Turn::Z(sign),
+            _ => Turn::General,
+        }
+    }
+}
+
+/// The joint frame `jrot` turned by the angle with sine `sin` and cosine `cos` about its
+/// coordinate axis `A` of sign `sign` (`B`, `C` the next two, cyclic): columns `B` and `C`
+/// turn in their plane (12 products). Returns the turned rotation and the axis in the
+/// parent's coordinates. The indices are constants, so the columns stay in registers.
+#[inline(always)]
+fn turn_about<const A: usize, const B: usize, const C: usize>(
+    jrot: &Matrix3<f64>,
+    sin: f64,
+    cos: f64,
+    sign: f64,
+) -> (Matrix3<f64>, Vector3<f64>) {
+    let sin = sign * sin;
+    let mut rot = *jrot;
+    let (rb, rc) = (jrot.column(B).into_owned(), jrot.column(C).into_owned());
+    rot.set_column(B, &(rb * cos + rc * sin));
+    rot.set_column(C, &(rc * cos - rb * sin));
+    (rot, jrot.column(A) * sign)
+}
+
+/// `(sin q, cos q)` of a joint whose reference angle and its sine and cosine are
+/// `reference`, from the reference when `q` is near it (which then stays the
+/// reference), else directly (`q` the new reference).
+#[inline(always)]
+fn sin_cos(reference: &mut (f64, f64, f64), q: f64) -> (f64, f64) {
+    let (q_ref, s_ref, c_ref) = *reference;
+    let d = q - q_ref;
+    if d.abs() <= TRIG_REUSE {
+        let (sd, cd) = small_sin_cos(d);
+        (s_ref * cd + c_ref * sd, c_ref * cd - s_ref * sd)
+    } else {
+        let (sin, cos) = q.sin_cos();
+        *reference = (q, sin, cos);
+        (sin, cos)
+    }
+}
+
 /// Workspace and result of forward kinematics at one configuration.
 #[derive(Clone, Debug)]
 pub struct Kinematics {
@@ -51,8 +113,11 @@ pub struct Kinematics {
     /// Per joint, `K` and `K²` of the axis' cross-product matrix (Rodrigues:
     /// `R(θ) = I + sin θ K + (1 - cos θ) K²`).
     rodrigues: Vec<(Matrix3<f64>, Matrix3<f64>)>,
-    /// Per joint, its axis if that is a coordinate axis (index, sign).
-    coordinate: Vec<Option<(usize, f64)>>,
+    /// Per joint, how it turns (a coordinate axis or a general one).
+    turn: Vec<Turn>,
+    /// Per joint, whether its origin has no rotation (then the joint frame keeps the
+    /// parent's rotation: no 3 x 3 product). Decided at construction.
+    origin_unrotated: Vec<bool>,
     /// Per joint, the reference angle and its sine and cosine (NaN: none yet).
     trig: Vec<(f64, f64, f64)>,
     /// Per body: mass, centre of mass and inertia about it, in the body frame.
@@ -95,9 +160,10 @@ impl Central {
 }
 
 impl Kinematics {
-    /// A workspace for `chain`. It keeps a copy of the chain's joint axes and body
-    /// inertias: build a new one if those change (origins, tip and limits are read
-    /// from the chain at every call).
+    /// A workspace for `chain`. It keeps a copy of the chain's joint axes, body
+    /// inertias and which joint origins have no rotation: build a new one if those
+    /// change (the origins themselves, tip and limits are read from the chain at every
+    /// call).
     pub fn new(chain: &Chain) -> Self {
         let n = chain.dof();
         let rodrigues = chain
@@ -111,7 +177,8 @@ impl Kinematics {
             .collect();
         let central = chain.bodies.iter().map(|b| Central { m: b.mass, c: b.com(), i_c: b.inertia_at_com() }).collect();
         Self {
-            coordinate: chain.joints.iter().map(|j| coordinate_axis(&j.axis)).collect(),
+            turn: chain.joints.iter().map(|j| Turn::of(&j.axis)).collect(),
+            origin_unrotated: chain.joints.iter().map(|j| j.origin.rot == Matrix3::identity()).collect(),
             trig: vec![(f64::NAN, f64::NAN, f64::NAN); n],
             body: vec![Frame::identity(); n],
             s: vec![Spatial::zero(); n],
@@ -123,50 +190,45 @@ impl Kinematics {
 
     /// Forward kinematics at `q` (length `chain.dof()`).
     pub fn update(&mut self, chain: &Chain, q: &DVector<f64>) {
-        let identity = Matrix3::identity();
-        let mut parent = Frame::identity();
-        for (i, j) in chain.joints.iter().enumerate() {
-            // The joint frame, parent ∘ origin (an origin without rotation, as every URDF
-            // joint of the LWR, keeps the parent's rotation: no 3 x 3 product).
-            let pos = parent.rot * j.origin.pos + parent.pos;
-            let jrot = if j.origin.rot == identity { parent.rot } else { parent.rot * j.origin.rot };
-            let (sin, cos) = self.sin_cos(i, q[i]);
-            let (rot, z) = match self.coordinate[i] {
-                Some((a, sign)) => {
-                    // About coordinate axis a: columns b, c (cyclic after a) turn in their plane.
-                    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-                    let sin = sign * sin;
-                    let mut rot = jrot;
-                    let (rb, rc) = (jrot.column(b).into_owned(), jrot.column(c).into_owned());
-                    rot.set_column(b, &(rb * cos + rc * sin));
-                    rot.set_column(c, &(rc * cos - rb * sin));
-                    (rot, jrot.column(a) * sign)
-                }
-                None => {
-                    let (k, k2) = &self.rodrigues[i];
-                    (jrot * (identity + k * sin + k2 * (1.0 - cos)), jrot * j.axis)
-                }
-            };
-            self.s[i] = Spatial::new(z, pos.cross(&z));
-            self.inertia[i] = self.central[i].in_base(&rot, &pos);
-            let body = Frame { rot, pos };
-            self.body[i] = body;
-            parent = body;
+        // The sizes of the project's arms at a compile-time size (the loop unrolled, no
+        // bounds checks); the same body, so the same operations in the same order.
+        match self.body.len() {
+            7 => self.update_n(chain, q, 7),
+            6 => self.update_n(chain, q, 6),
+            n => self.update_n(chain, q, n),
         }
     }
 
-    /// `(sin q, cos q)` of joint `i`, from its reference angle when `q` is near it
-    /// (which then stays the reference), else directly (`q` the new reference).
-    fn sin_cos(&mut self, i: usize, q: f64) -> (f64, f64) {
-        let (q_ref, s_ref, c_ref) = self.trig[i];
-        let d = q - q_ref;
-        if d.abs() <= TRIG_REUSE {
-            let (sd, cd) = small_sin_cos(d);
-            (s_ref * cd + c_ref * sd, c_ref * cd - s_ref * sd)
-        } else {
-            let (sin, cos) = q.sin_cos();
-            self.trig[i] = (q, sin, cos);
-            (sin, cos)
+    #[inline(always)]
+    fn update_n(&mut self, chain: &Chain, q: &DVector<f64>, n: usize) {
+        let identity = Matrix3::identity();
+        let joints = &chain.joints[..n];
+        let q = &q.as_slice()[..n];
+        let (turn, unrotated, trig) = (&self.turn[..n], &self.origin_unrotated[..n], &mut self.trig[..n]);
+        let (rodrigues, central) = (&self.rodrigues[..n], &self.central[..n]);
+        let (s_out, inertia, bodies) = (&mut self.s[..n], &mut self.inertia[..n], &mut self.body[..n]);
+        let mut parent = Frame::identity();
+        for i in 0..n {
+            let j = &joints[i];
+            // The joint frame, parent ∘ origin (an origin without rotation, as every URDF
+            // joint of the LWR, keeps the parent's rotation: no 3 x 3 product).
+            let pos = parent.rot * j.origin.pos + parent.pos;
+            let jrot = if unrotated[i] { parent.rot } else { parent.rot * j.origin.rot };
+            let (sin, cos) = sin_cos(&mut trig[i], q[i]);
+            let (rot, z) = match turn[i] {
+                Turn::X(sign) => turn_about::<0, 1, 2>(&jrot, sin, cos, sign),
+                Turn::Y(sign) => turn_about::<1, 2, 0>(&jrot, sin, cos, sign),
+                Turn::Z(sign) => turn_about::<2, 0, 1>(&jrot, sin, cos, sign),
+                Turn::General => {
+                    let (k, k2) = &rodrigues[i];
+                    (jrot * (identity + k * sin + k2 * (1.0 - cos)), jrot * j.axis)
+                }
+            };
+            s_out[i] = Spatial::new(z, pos.cross(&z));
+            inertia[i] = central[i].in_base(&rot, &pos);
+            let body = Frame { rot, pos };
+            bodies[i] = body;
+            parent = body;
         }
     }
 
@@ -213,8 +275,9 @@ impl Kinematics {
     pub fn add_wrench(&self, p: &Vector3<f64>, f: &Vector3<f64>, t: &Vector3<f64>, tau: &mut DVector<f64>) {
         let mut w = Spatial::force_at(p, f);
         w.ang += t;
-        for (i, s) in self.s.iter().enumerate() {
-            tau[i] += s.dot(&w);
+        let tau = &mut tau.as_mut_slice()[..self.s.len()];
+        for (tau_i, s) in tau.iter_mut().zip(&self.s) {
+            *tau_i += s.dot(&w);
         }
     }
 

@@ -15,19 +15,18 @@ use nalgebra::{DVector, Vector3};
 /// Gravity of the base frame (m/s²): z up, so gravity along -z.
 pub const GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 
-/// Workspace of [`rnea`]: body twists, accelerations and forces.
+/// Workspace of [`rnea`]: body twists and forces.
 #[derive(Clone, Debug)]
 pub struct RneaWork {
     /// Twist of each moving body (base frame), valid after [`rnea`].
     pub v: Vec<Spatial>,
-    a: Vec<Spatial>,
     f: Vec<Spatial>,
 }
 
 impl RneaWork {
     /// A workspace for `n` joints.
     pub fn new(n: usize) -> Self {
-        Self { v: vec![Spatial::zero(); n], a: vec![Spatial::zero(); n], f: vec![Spatial::zero(); n] }
+        Self { v: vec![Spatial::zero(); n], f: vec![Spatial::zero(); n] }
     }
 }
 
@@ -42,9 +41,27 @@ pub fn rnea(
     w: &mut RneaWork,
     tau: &mut DVector<f64>,
 ) {
-    let n = kin.s.len();
+    // The sizes of the project's arms at a compile-time size (unrolled, no bounds
+    // checks): the same body, the same operations in the same order.
+    match (kin.s.len(), qdd) {
+        (7, None) => rnea_n(kin, qd, None, gravity, w, tau, 7),
+        (n, qdd) => rnea_n(kin, qd, qdd, gravity, w, tau, n),
+    }
+}
+
+#[inline(always)]
+fn rnea_n(
+    kin: &Kinematics,
+    qd: &DVector<f64>,
+    qdd: Option<&DVector<f64>>,
+    gravity: &Vector3<f64>,
+    w: &mut RneaWork,
+    tau: &mut DVector<f64>,
+    n: usize,
+) {
     let (s_all, inertia, qd) = (&kin.s[..n], &kin.inertia[..n], &qd.as_slice()[..n]);
-    let (wv, wa, wf) = (&mut w.v[..n], &mut w.a[..n], &mut w.f[..n]);
+    let qdd = qdd.map(|a| &a.as_slice()[..n]);
+    let (wv, wf) = (&mut w.v[..n], &mut w.f[..n]);
     let mut v_prev = Spatial::zero();
     let mut a_prev = Spatial::new(Vector3::zeros(), -gravity);
     for i in 0..n {
@@ -58,7 +75,6 @@ pub fn rnea(
         let iv = inertia[i].apply(&v);
         wf[i] = inertia[i].apply(&a) + v.cross_force(&iv);
         wv[i] = v;
-        wa[i] = a;
         v_prev = v;
         a_prev = a;
     }
@@ -91,8 +107,10 @@ pub fn gravity_from_composite(
     tau: &mut DVector<f64>,
 ) {
     let up = -gravity;
-    for (i, (s, c)) in kin.s.iter().zip(composite).enumerate() {
-        tau[i] = s.dot(&Spatial::new(c.h.cross(&up), up * c.mass));
+    let n = kin.s.len();
+    let tau = &mut tau.as_mut_slice()[..n];
+    for ((tau_i, s), c) in tau.iter_mut().zip(&kin.s).zip(&composite[..n]) {
+        *tau_i = s.dot(&Spatial::new(c.h.cross(&up), up * c.mass));
     }
 }
 
