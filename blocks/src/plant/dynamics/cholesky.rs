@@ -2,13 +2,14 @@
 //! (the joint-space mass matrix here and in the controller's task inertia), in place
 //! on column-major slices, without allocating.
 //!
-//! One body per operation, taking the size at run time and inlined into a
-//! const-generic instance per fixed size ([`fixed`]): the public functions dispatch
-//! the sizes of the project's arms (6 and 7 joints) to it, where the compiler unrolls
-//! the loops as it would a fixed-size matrix (121 ns instead of 197 ns for nalgebra's
-//! dynamic `Cholesky` + solve at 7 joints on the project's machine;
-//! `benches/dynamics.rs`), and any other size to the same body with the size as a
-//! variable. Every size computes the same operations in the same order (bit-identical).
+//! One body per operation, taking the size at run time, and for the sizes of the
+//! project's arms (6 and 7 joints) the same body cut into one function per column (row)
+//! with the column's index a constant ([`fixed`]), so that every loop bound is a
+//! constant and the compiler unrolls the whole factor and solve (the run-time body
+//! inlined at `n = 7` was not unrolled: 750 instructions per factor under callgrind
+//! against the unrolled one's, see the README's speed section). The public functions
+//! dispatch 6 and 7 there and any other size to the run-time body. Every size computes
+//! the same operations in the same order (bit-identical).
 //!
 //! **The factor's diagonal holds `1 / L_ii`**, not `L_ii`: the solves multiply by it
 //! instead of dividing, which takes the division's latency (13 cycles against 3 on
@@ -17,11 +18,6 @@
 /// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower
 /// triangle, `m = L L^T`, the diagonal as `1 / L_ii`. Returns false if `m` is not
 /// numerically positive definite.
-///
-/// Column `j` below the diagonal is `(m_ij - Σ_{k<j} L_ik L_jk) / L_jj`, the sum taken
-/// as a column update per `k` (`k` ascending): every entry sees the same subtractions
-/// in the same order as a dot product per entry would, while the loop runs down
-/// contiguous columns (column-major), which the compiler vectorises.
 #[inline(always)]
 fn factor_n(m: &mut [f64], n: usize) -> bool {
     let m = &mut m[..n * n]; // one bounds check here, none in the loops at a fixed n
@@ -35,34 +31,27 @@ fn factor_n(m: &mut [f64], n: usize) -> bool {
         }
         let inv = 1.0 / d.sqrt();
         m[j + n * j] = inv;
-        let (done, rest) = m.split_at_mut(n * j);
-        let col = &mut rest[j + 1..n];
-        for k in 0..j {
-            let l_jk = done[j + n * k];
-            let l_k = &done[n * k + j + 1..n * k + n];
-            for (c, l_ik) in col.iter_mut().zip(l_k) {
-                *c -= l_ik * l_jk;
+        for i in j + 1..n {
+            let mut s = m[i + n * j];
+            for k in 0..j {
+                s -= m[i + n * k] * m[j + n * k];
             }
-        }
-        for c in col.iter_mut() {
-            *c *= inv;
+            m[i + n * j] = s * inv;
         }
     }
     true
 }
 
-/// Solves `L y = b` in place (`L` in the lower triangle of `l`): `y_k` is final once
-/// the columns before it have been subtracted, then column `k` is subtracted from the
-/// entries below (each entry sees the subtractions in ascending `k`, as the row sums).
+/// Solves `L y = b` in place (`L` in the lower triangle of `l`).
 #[inline(always)]
 fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
     let (l, b) = (&l[..n * n], &mut b[..n]);
-    for k in 0..n {
-        let y_k = b[k] * l[k + n * k];
-        b[k] = y_k;
-        for (b_i, l_ik) in b[k + 1..].iter_mut().zip(&l[n * k + k + 1..n * k + n]) {
-            *b_i -= l_ik * y_k;
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i + n * k] * b[k];
         }
+        b[i] = s * l[i + n * i];
     }
 }
 
@@ -79,33 +68,124 @@ fn backward_n(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
-/// The operations at the compile-time size `N` (unrolled by the compiler).
+/// Column `J` of [`factor_n`] at the compile-time size `N`: the loops' bounds are
+/// constants, so the compiler unrolls them completely (the same operations in the same
+/// order as `factor_n`'s iteration `j = J`).
+#[inline(always)]
+fn factor_column<const J: usize, const N: usize>(m: &mut [f64]) -> bool {
+    let m = &mut m[..N * N];
+    let mut d = m[J + N * J];
+    for k in 0..J {
+        d -= m[J + N * k] * m[J + N * k];
+    }
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let inv = 1.0 / d.sqrt();
+    m[J + N * J] = inv;
+    for i in J + 1..N {
+        let mut s = m[i + N * J];
+        for k in 0..J {
+            s -= m[i + N * k] * m[J + N * k];
+        }
+        m[i + N * J] = s * inv;
+    }
+    true
+}
+
+/// Row `I` of [`forward_n`] at the compile-time size `N` (unrolled, same order).
+#[inline(always)]
+fn forward_row<const I: usize, const N: usize>(l: &[f64], b: &mut [f64]) {
+    let (l, b) = (&l[..N * N], &mut b[..N]);
+    let mut s = b[I];
+    for k in 0..I {
+        s -= l[I + N * k] * b[k];
+    }
+    b[I] = s * l[I + N * I];
+}
+
+/// Row `I` of [`backward_n`] at the compile-time size `N` (unrolled, same order).
+#[inline(always)]
+fn backward_row<const I: usize, const N: usize>(l: &[f64], b: &mut [f64]) {
+    let (l, b) = (&l[..N * N], &mut b[..N]);
+    let mut s = b[I];
+    for k in I + 1..N {
+        s -= l[k + N * I] * b[k];
+    }
+    b[I] = s * l[I + N * I];
+}
+
+/// The columns (rows) of a fixed size, one call per constant index: the factor stops
+/// at the first column that is not positive definite, like `factor_n`.
+macro_rules! fixed_size {
+    ($factor:ident, $forward:ident, $backward:ident, $n:literal, [$($j:literal),*], [$($r:literal),*]) => {
+        #[inline(always)]
+        fn $factor(m: &mut [f64]) -> bool {
+            let m = &mut m[..$n * $n];
+            $(factor_column::<$j, $n>(m))&&*
+        }
+        #[inline(always)]
+        fn $forward(l: &[f64], b: &mut [f64]) {
+            let (l, b) = (&l[..$n * $n], &mut b[..$n]);
+            $(forward_row::<$j, $n>(l, b);)*
+        }
+        #[inline(always)]
+        fn $backward(l: &[f64], b: &mut [f64]) {
+            let (l, b) = (&l[..$n * $n], &mut b[..$n]);
+            $(backward_row::<$r, $n>(l, b);)*
+        }
+    };
+}
+
+fixed_size!(factor_6, forward_6, backward_6, 6, [0, 1, 2, 3, 4, 5], [5, 4, 3, 2, 1, 0]);
+fixed_size!(factor_7, forward_7, backward_7, 7, [0, 1, 2, 3, 4, 5, 6], [6, 5, 4, 3, 2, 1, 0]);
+
+/// The operations at a compile-time size `N`: fully unrolled for 6 and 7 (one
+/// function per column or row, the loops' bounds constants), the run-time-size body
+/// otherwise; the same operations in the same order at every size.
 pub mod fixed {
-    use super::{backward_n, factor_n, forward_n};
+    use super::{backward_6, backward_7, backward_n, factor_6, factor_7, factor_n, forward_6, forward_7, forward_n};
 
     /// [`super::factor`] for `N x N`.
     pub fn factor<const N: usize>(m: &mut [f64]) -> bool {
-        factor_n(m, N)
+        match N {
+            6 => factor_6(m),
+            7 => factor_7(m),
+            _ => factor_n(m, N),
+        }
     }
 
     /// [`super::forward`] for `N x N`.
     pub fn forward<const N: usize>(l: &[f64], b: &mut [f64]) {
-        forward_n(l, N, b)
+        match N {
+            6 => forward_6(l, b),
+            7 => forward_7(l, b),
+            _ => forward_n(l, N, b),
+        }
+    }
+
+    /// `L^T y = b` for `N x N`.
+    fn backward<const N: usize>(l: &[f64], b: &mut [f64]) {
+        match N {
+            6 => backward_6(l, b),
+            7 => backward_7(l, b),
+            _ => backward_n(l, N, b),
+        }
     }
 
     /// [`super::solve`] for `N x N`.
     pub fn solve<const N: usize>(l: &[f64], b: &mut [f64]) {
-        forward_n(l, N, b);
-        backward_n(l, N, b);
+        forward::<N>(l, b);
+        backward::<N>(l, b);
     }
 
     /// [`super::factor_solve`] for `N x N`.
     pub fn factor_solve<const N: usize>(m: &mut [f64], b: &mut [f64]) -> bool {
-        if !factor_n(m, N) {
+        if !factor::<N>(m) {
             return false;
         }
-        forward_n(m, N, b);
-        backward_n(m, N, b);
+        forward::<N>(m, b);
+        backward::<N>(m, b);
         true
     }
 }
