@@ -62,5 +62,9 @@ mod tests {
             assert!((m.column(i) - &tau).norm() < 1e-12, "column {i}");
         }
         assert!(m.clone().cholesky().is_some());
+        // The compile-time 7-joint instance computes what the run-time-size body does, bit for bit.
+        let (mut m2, mut comp2) = (DMatrix::zeros(7, 7), vec![SpatialInertia::zero(); 7]);
+        crba_n(&k, &mut comp2, &mut m2, std::hint::black_box(7));
+        assert_eq!((m, comp), (m2, comp2));
     }
 }

@@ -364,6 +364,20 @@ mod tests {
         assert_eq!(coordinate_axis(&Vector3::new(0.6, 0.8, 0.0)), None);
     }
 
+    /// The compile-time 7-joint instance computes what the run-time-size body does, bit
+    /// for bit (from a cold start and through the angle-sum path).
+    #[test]
+    fn fixed_size_is_bit_identical_to_the_run_time_size() {
+        let c = lwr();
+        let (mut fixed, mut dynamic) = (Kinematics::new(&c), Kinematics::new(&c));
+        for k in 0..4 {
+            let q = DVector::from_vec(vec![0.3, -0.7, 0.5, 1.2, -0.4, 0.9, 0.2]).add_scalar(0.004 * k as f64);
+            fixed.update(&c, &q);
+            dynamic.update_n(&c, &q, std::hint::black_box(7));
+            assert_eq!((&fixed.body, &fixed.s, &fixed.inertia), (&dynamic.body, &dynamic.s, &dynamic.inertia), "{k}");
+        }
+    }
+
     #[test]
     fn jacobian_matches_finite_differences() {
         let c = lwr();

@@ -119,6 +119,22 @@ mod tests {
     use super::*;
     use crate::plant::dynamics::model::Chain;
 
+    /// The compile-time 7-joint instance of the bias computes what the run-time-size
+    /// body does, bit for bit.
+    #[test]
+    fn fixed_size_is_bit_identical_to_the_run_time_size() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/kuka_lwr4plus.urdf");
+        let c = Chain::from_urdf_file(std::path::Path::new(path), "base_link", "tool_tip").unwrap();
+        let mut k = Kinematics::new(&c);
+        k.update(&c, &DVector::from_vec(vec![0.2, -0.8, 0.6, 1.1, -0.5, 0.7, 0.3]));
+        let qd = DVector::from_vec(vec![0.9, -1.2, 0.4, 1.5, -2.0, 1.1, 2.5]);
+        let (mut w1, mut w2) = (RneaWork::new(7), RneaWork::new(7));
+        let (mut t1, mut t2) = (DVector::zeros(7), DVector::zeros(7));
+        rnea(&k, &qd, None, &GRAVITY, &mut w1, &mut t1);
+        rnea_n(&k, &qd, None, &GRAVITY, &mut w2, &mut t2, std::hint::black_box(7));
+        assert_eq!((t1, w1.v), (t2, w2.v));
+    }
+
     /// A planar double pendulum (point masses m1, m2 at l1, l2, joints about y):
     /// the textbook closed form of M, C q̇ and g.
     #[test]
