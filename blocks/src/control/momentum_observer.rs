@@ -76,6 +76,8 @@ pub struct MomentumObserver {
     p_prev: DVector<f64>,
     ctqd_prev: DVector<f64>,
     r: DVector<f64>,
+    /// `(dt, e^{-K_O dt})`, computed once per tick period (`dt` NaN before the first update).
+    decay: (f64, f64),
 }
 
 impl MomentumObserver {
@@ -91,7 +93,16 @@ impl MomentumObserver {
             p_prev: z.clone(),
             ctqd_prev: z.clone(),
             r: z,
+            decay: (f64::NAN, 0.0),
         }
+    }
+
+    /// `e^{-K_O dt}`, the weight of the last estimate in one tick's step (cached per `dt`).
+    pub fn decay(&mut self, dt: f64) -> f64 {
+        if self.decay.0 != dt {
+            self.decay = (dt, (-self.gain * dt).exp());
+        }
+        self.decay.1
     }
 
     /// The current estimate `r` of the external joint torques (N m).
@@ -112,7 +123,7 @@ impl MomentumObserver {
             self.p[i] = s;
         }
         if self.started {
-            let a = (-self.gain * dt).exp();
+            let a = self.decay(dt);
             for i in 0..n {
                 let friction = -self.friction * 0.5 * (qdot[i] + self.qdot_prev[i]);
                 let dy =
@@ -133,17 +144,27 @@ impl MomentumObserver {
 /// `r` (`J` is 6 x n). Falls back to zero if the system cannot be solved (only for a
 /// non-finite `J`).
 pub fn wrench_from_torques(j: &DMatrixView<f64>, r: &[f64], damping: f64) -> Vector6<f64> {
-    let mut a = Matrix6::identity() * (damping * damping);
+    // J J^T + lambda^2 I: its lower triangle (`low[k][row]`, row >= k, the part the Cholesky
+    // reads), summed over the columns of J in order, mirrored to the upper one (the same
+    // products, so the same sums as the full matrix summed entry by entry).
+    let d2 = damping * damping;
+    let mut low = [[0.0f64; 6]; 6];
+    for (i, col) in low.iter_mut().enumerate() {
+        col[i] = d2;
+    }
     let mut b = Vector6::zeros();
     for (c, rc) in r.iter().enumerate() {
-        let col = j.column(c);
+        let col: [f64; 6] = std::array::from_fn(|row| j[(row, c)]);
         for row in 0..6 {
             b[row] += col[row] * rc;
-            for k in 0..6 {
-                a[(row, k)] += col[row] * col[k];
+        }
+        for (k, low_k) in low.iter_mut().enumerate() {
+            for row in k..6 {
+                low_k[row] += col[row] * col[k];
             }
         }
     }
+    let a = Matrix6::from_fn(|row, k| if row >= k { low[k][row] } else { low[row][k] });
     match a.cholesky() {
         Some(ch) => ch.solve(&b),
         None => Vector6::zeros(),
@@ -236,7 +257,7 @@ impl Block for MomentumObserverBlock {
         let n = self.n;
         self.core.update(tick.dt, u.slice(TAU), u.slice(QDOT), &u.dmatrix(M, n, n), u.slice(CTQD));
         // As r: 0 at the first update, then the same first-order step.
-        let a = (-self.core.gain * tick.dt).exp();
+        let a = self.core.decay(tick.dt);
         let f_c = u.vec3(F_C);
         self.f_c_lp = Some(match self.f_c_lp {
             Some(prev) => prev * a + f_c * (1.0 - a),

@@ -215,6 +215,9 @@ pub struct HybridCore {
     joint_limits: JointLimits,
     /// Buffer: the barrier's torque this tick (n).
     tau_lim: Vec<f64>,
+    /// `(dt, e^{-dt / force_tau})`: the low-pass weight of `F̄_c`, computed once per tick
+    /// period instead of twice per tick (`dt` NaN before the first tick).
+    force_decay: (f64, f64),
 }
 
 /// The errors and forces of one tick, to measure the work of the held forces.
@@ -269,6 +272,7 @@ impl HybridCore {
             f_c_lp: None,
             minv_jt_n: vec![0.0; n],
             tau_lim: vec![0.0; n],
+            force_decay: (f64::NAN, 0.0),
         }
     }
 
@@ -294,10 +298,13 @@ impl HybridCore {
 
     /// `F̄_c` after this tick's sample: first order with time constant `force_tau`, started
     /// at the first sample.
-    fn filtered_force(&self, u: &ControlInput, dt: f64) -> Vector3<f64> {
+    fn filtered_force(&mut self, u: &ControlInput, dt: f64) -> Vector3<f64> {
         match self.f_c_lp {
             Some(prev) if self.gains.force_tau > 0.0 => {
-                let a = (-dt / self.gains.force_tau).exp();
+                if self.force_decay.0 != dt {
+                    self.force_decay = (dt, (-dt / self.gains.force_tau).exp());
+                }
+                let a = self.force_decay.1;
                 prev * a + u.f_c * (1.0 - a)
             }
             _ => u.f_c,
@@ -307,14 +314,15 @@ impl HybridCore {
     /// The normal force that cancels the normal acceleration the wrench `w_m` and the
     /// tangential forces cause (see the module docs): `(w·W_m, w·W_ext + y·τ_f) / c`,
     /// with `w = A ñ`, `y = M^{-1} J^T ñ`, `c = ñ·A ñ`; `(0, 0)` if `c` is not positive.
+    #[inline(always)]
     fn normal_coupling(
         &mut self,
+        n: usize,
         u: &ControlInput,
         n_t: &Vector3<f64>,
         w_m: &Vector6<f64>,
         ext: &Vector6<f64>,
     ) -> (f64, f64) {
-        let n = self.n;
         for (k, y) in self.minv_jt_n.iter_mut().enumerate() {
             *y = (0..3).map(|r| u.j[r + 6 * k] * n_t[r]).sum();
         }
@@ -342,6 +350,18 @@ impl HybridCore {
     /// Computes `τ` (written to `tau`, length `n`) and the other outputs; `dt` (s)
     /// is the tick period, over which the powers of the last tick are averaged.
     pub fn output(&mut self, u: &ControlInput, dt: f64, tau: &mut [f64]) -> ControlOutput {
+        // The project's arm sizes at a compile-time `n` (loops unrolled), any other at run
+        // time: the same operations in the same order (bit-identical).
+        match self.n {
+            7 => self.output_n(7, u, dt, tau),
+            6 => self.output_n(6, u, dt, tau),
+            n => self.output_n(n, u, dt, tau),
+        }
+    }
+
+    /// [`Self::output`] for `n = self.n`, inlined into each caller with `n` known.
+    #[inline(always)]
+    fn output_n(&mut self, n: usize, u: &ControlInput, dt: f64, tau: &mut [f64]) -> ControlOutput {
         let g = self.gains.clone(); // plain numbers: no allocation
         let kappa = clamp01(u.kappa);
         let alpha = clamp01(u.tank);
@@ -367,7 +387,7 @@ impl HybridCore {
         let f_c_lp = self.filtered_force(u, dt);
         let in_contact = f_c_lp.norm() >= g.contact_force;
         self.tau_lim.fill(0.0);
-        self.joint_limits.add_torque(&u.q[..self.n], &u.qdot[..self.n], u.m, &mut self.tau_lim);
+        self.joint_limits.add_torque(&u.q[..n], &u.qdot[..n], u.m, &mut self.tau_lim);
         let p_task = plane_projector(&u.r);
         let p = if in_contact { p_task } else { Matrix3::identity() };
         let p_n = Matrix3::identity() - p_task;
@@ -412,7 +432,7 @@ impl HybridCore {
             // The external wrench but its normal force (the contact's, which is controlled).
             let f_t = p_task * u.f_ext.fixed_rows::<3>(0);
             let ext = Vector6::new(f_t[0], f_t[1], f_t[2], u.f_ext[3], u.f_ext[4], u.f_ext[5]);
-            let (s_m, s_ext) = self.normal_coupling(u, &n_t, &wrench, &ext);
+            let (s_m, s_ext) = self.normal_coupling(n, u, &n_t, &wrench, &ext);
             let s = s_m + kappa * s_ext;
             for i in 0..3 {
                 wrench[i] -= n_t[i] * s;
@@ -423,12 +443,11 @@ impl HybridCore {
         }
 
         // eq. (18): τ = J^T wrench (+ posture term).
-        let n = self.n;
         for (k, t) in tau.iter_mut().enumerate().take(n) {
             *t = (0..6).map(|r| u.j[r + 6 * k] * wrench[r]).sum();
         }
         let q_rest: &[f64] = if self.q_rest_set { &self.q_rest } else { u.q };
-        self.null_space.add_torque(&self.inertia, u.j, u.q, u.qdot, q_rest, g.k_null, g.d_null, tau);
+        self.null_space.add_torque_n(n, &self.inertia, u.j, u.q, u.qdot, q_rest, g.k_null, g.d_null, tau);
         for (t, l) in tau.iter_mut().zip(&self.tau_lim) {
             *t += l;
         }
@@ -464,7 +483,9 @@ impl HybridCore {
         }
         // Anti-windup: weight κ, forgetting at (1 - κ) / τ_I while the person guides.
         let p_n = Matrix3::identity() - plane_projector(&u.r);
-        let keep = if g.integral_leak > 0.0 { (-(1.0 - kappa) * dt / g.integral_leak).exp() } else { 1.0 };
+        // (At κ = 1 the exponent is -0 and e^{-0} = 1 exactly: no exp on the autonomous ticks.)
+        let keep =
+            if g.integral_leak > 0.0 && kappa != 1.0 { (-(1.0 - kappa) * dt / g.integral_leak).exp() } else { 1.0 };
         let next = self.integral * keep + p_n * Self::force_error(u) * (kappa * dt);
         if !next.iter().all(|x| x.is_finite()) {
             return;

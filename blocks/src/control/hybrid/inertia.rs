@@ -70,10 +70,22 @@ impl TaskInertia {
     /// (`n x n`), both column-major, and the diagonal `k` of the stiffness `K_max`
     /// (entries < 0 taken as 0). If `M` is not positive definite its diagonal
     /// (entries <= 0 replaced by 1) is used instead.
-    #[allow(clippy::needless_range_loop)] // a[r][c] and a[c][r] written together
     pub fn update(&mut self, j: &[f64], m: &[f64], k: &Vector6<f64>) {
-        let n = self.n;
-        self.l.copy_from_slice(&m[..n * n]);
+        // The project's arm sizes at a compile-time `n` (the loops unrolled), any other at
+        // run time: the same operations in the same order (bit-identical).
+        match self.n {
+            7 => self.update_n(7, j, m, k),
+            6 => self.update_n(6, j, m, k),
+            n => self.update_n(n, j, m, k),
+        }
+    }
+
+    /// [`Self::update`] for `n = self.n`, inlined into each caller with `n` known.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // a[r][c] and a[c][r] written together
+    fn update_n(&mut self, n: usize, j: &[f64], m: &[f64], k: &Vector6<f64>) {
+        let (j, m) = (&j[..6 * n], &m[..n * n]);
+        self.l.copy_from_slice(m);
         self.m_ok = cholesky::factor(&mut self.l, n);
         if !self.m_ok {
             self.l.fill(0.0);
@@ -119,32 +131,27 @@ impl TaskInertia {
                 return;
             };
             let v = &self.eigen.vectors;
-            // K^{1/2} U, row-major (rows r, modes k), and the modes' weights.
-            let mut vs = [[0.0f64; 6]; 6];
-            for (r, row) in vs.iter_mut().enumerate() {
-                for (k, x) in row.iter_mut().enumerate() {
-                    *x = ks[r] * v[(r, k)];
-                }
-            }
+            // K^{1/2} U by columns (modes k, rows r), and the modes' weights.
+            let vs: [[f64; 6]; 6] = std::array::from_fn(|k| std::array::from_fn(|r| ks[r] * v[(r, k)]));
             let inv: [f64; 6] = std::array::from_fn(|k| inv[k]);
             let inv_sqrt = inv.map(f64::sqrt);
-            // Λ = vs diag(inv) vs^T and Λ # K = vs diag(inv^½) vs^T, both symmetric:
-            // the 21 entries of the lower triangle, each a sum over the 6 modes.
+            // Λ = vs diag(inv) vs^T and Λ # K = vs diag(inv^½) vs^T: entry (r, c) is the sum
+            // over the 6 modes, from 0 in the order of k, of (vs_rk vs_ck) inv_k. Computed for
+            // all 36 entries column by column (an axpy over r per mode), which gives (r, c) and
+            // (c, r) the same products, so both come out symmetric bit for bit.
             let (mut lam, mut dun) = ([[0.0f64; 6]; 6], [[0.0f64; 6]; 6]);
-            for r in 0..6 {
-                for c in 0..=r {
-                    let (mut l, mut d) = (0.0, 0.0);
-                    for k in 0..6 {
-                        let x = vs[r][k] * vs[c][k];
-                        l += x * inv[k];
-                        d += x * inv_sqrt[k];
+            for c in 0..6 {
+                for k in 0..6 {
+                    let (s, w, w_sqrt) = (vs[k][c], inv[k], inv_sqrt[k]);
+                    for r in 0..6 {
+                        let x = vs[k][r] * s;
+                        lam[c][r] += x * w;
+                        dun[c][r] += x * w_sqrt;
                     }
-                    (lam[r][c], lam[c][r]) = (l, l);
-                    (dun[r][c], dun[c][r]) = (d, d);
                 }
             }
-            self.lambda = Matrix6::from_fn(|r, c| lam[r][c]);
-            self.d_unit = Matrix6::from_fn(|r, c| dun[r][c]);
+            self.lambda = Matrix6::from_column_slice(lam.as_flattened());
+            self.d_unit = Matrix6::from_column_slice(dun.as_flattened());
             return;
         } else {
             let k = Vector6::from(k);

@@ -39,23 +39,43 @@ impl NullSpace {
         d_n: f64,
         tau: &mut [f64],
     ) {
-        let n = self.tau0.len();
+        self.add_torque_n(self.tau0.len(), inertia, j, q, qdot, q_rest, k_n, d_n, tau);
+    }
+
+    /// [`Self::add_torque`] with `n` the number of joints the buffers were made for, inlined
+    /// into its caller (which knows `n` at compile time for the project's arms).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn add_torque_n(
+        &mut self,
+        n: usize,
+        inertia: &TaskInertia,
+        j: &[f64],
+        q: &[f64],
+        qdot: &[f64],
+        q_rest: &[f64],
+        k_n: f64,
+        d_n: f64,
+        tau: &mut [f64],
+    ) {
+        debug_assert_eq!(n, self.tau0.len());
+        let (j, tau0, y) = (&j[..6 * n], &mut self.tau0[..n], &mut self.y[..n]);
         for i in 0..n {
-            self.tau0[i] = -k_n * (q[i] - q_rest[i]) - d_n * qdot[i];
+            tau0[i] = -k_n * (q[i] - q_rest[i]) - d_n * qdot[i];
         }
-        if self.tau0.iter().all(|t| *t == 0.0) {
+        if tau0.iter().all(|t| *t == 0.0) {
             return;
         }
-        self.y.copy_from_slice(&self.tau0);
-        inertia.solve_m(&mut self.y);
+        y.copy_from_slice(tau0);
+        inertia.solve_m(y);
         let mut z = Vector6::zeros();
         for (r, zr) in z.iter_mut().enumerate() {
-            *zr = (0..n).map(|k| j[r + 6 * k] * self.y[k]).sum();
+            *zr = (0..n).map(|k| j[r + 6 * k] * y[k]).sum();
         }
         let w = inertia.lambda * z;
         for k in 0..n {
             let jt_w: f64 = (0..6).map(|r| j[r + 6 * k] * w[r]).sum();
-            tau[k] += self.tau0[k] - jt_w;
+            tau[k] += tau0[k] - jt_w;
         }
     }
 }

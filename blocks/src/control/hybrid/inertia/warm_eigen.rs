@@ -80,6 +80,11 @@ impl Default for WarmEigen {
     }
 }
 
+/// The columns of `m`, `[c][r]` (the same order as its storage).
+fn columns(m: &Matrix6<f64>) -> Cols {
+    std::array::from_fn(|c| std::array::from_fn(|r| m[(r, c)]))
+}
+
 fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
@@ -88,16 +93,42 @@ impl WarmEigen {
     /// Decomposes the symmetric `g` (its lower triangle is read; finite entries),
     /// `g = V diag(values) V^T`, starting from the last eigenvectors turned once more
     /// by the last call's turn.
+    #[allow(clippy::needless_range_loop)] // element-wise sums over the same index of several arrays
     pub fn decompose(&mut self, g: &Matrix6<f64>) {
-        let last: Cols = std::array::from_fn(|c| std::array::from_fn(|r| self.vectors[(r, c)]));
+        let last = columns(&self.vectors);
         let mut v = last;
         if let Some(before) = &self.previous {
-            // turn = V_{k-1}^T V_k; the start V_k turn if the turn is small.
-            let turn: Cols = std::array::from_fn(|j| std::array::from_fn(|i| dot(&before[i], &last[j])));
-            let small = (0..6).all(|j| (0..6).all(|i| (turn[j][i] - if i == j { 1.0 } else { 0.0 }).abs() <= MAX_TURN));
+            // turn = V_{k-1}^T V_k, turn[j][i] = before[i] . last[j]; the start V_k turn if
+            // the turn is small. Each sum runs over r = 0..6 as `dot` does, written column
+            // by column (axpy on the transpose of `before`) so the six sums of a column
+            // share their instructions.
+            let bt: Cols = std::array::from_fn(|r| std::array::from_fn(|i| before[i][r]));
+            let turn: Cols = std::array::from_fn(|j| {
+                let l = &last[j];
+                let mut t: [f64; 6] = std::array::from_fn(|i| bt[0][i] * l[0]);
+                for r in 1..6 {
+                    for i in 0..6 {
+                        t[i] += bt[r][i] * l[r];
+                    }
+                }
+                t
+            });
+            let small = turn.iter().enumerate().all(|(j, col)| {
+                col.iter()
+                    .enumerate()
+                    .fold(true, |ok, (i, x)| ok & ((x - if i == j { 1.0 } else { 0.0 }).abs() <= MAX_TURN))
+            });
             if small {
+                // v[j][r] = sum over i of last[i][r] turn[j][i], from 0, in the order of i.
                 v = std::array::from_fn(|j| {
-                    std::array::from_fn(|r| (0..6).fold(0.0, |s, i| s + last[i][r] * turn[j][i]))
+                    let mut s = [0.0f64; 6];
+                    for i in 0..6 {
+                        let t = turn[j][i];
+                        for r in 0..6 {
+                            s[r] += last[i][r] * t;
+                        }
+                    }
+                    s
                 });
             }
         }
@@ -108,7 +139,18 @@ impl WarmEigen {
         }
         // B = V^T G V from the lower triangle of G, symmetric by construction.
         let gs: Cols = std::array::from_fn(|c| std::array::from_fn(|r| if r >= c { g[(r, c)] } else { g[(c, r)] }));
-        let gv: Cols = std::array::from_fn(|j| std::array::from_fn(|r| dot(&gs[r], &v[j]))); // G symmetric: row r = column r
+        // G V, column j: gv[j][r] = gs[r] . v[j] = sum over i of gs[i][r] v[j][i] (gs is
+        // symmetric), summed in the order of `dot`, as an axpy over the columns of gs.
+        let gv: Cols = std::array::from_fn(|j| {
+            let vj = &v[j];
+            let mut s: [f64; 6] = std::array::from_fn(|r| gs[0][r] * vj[0]);
+            for i in 1..6 {
+                for r in 0..6 {
+                    s[r] += gs[i][r] * vj[i];
+                }
+            }
+            s
+        });
         let mut b: Cols = [[0.0; 6]; 6];
         for j in 0..6 {
             for i in 0..=j {
@@ -134,7 +176,7 @@ impl WarmEigen {
                 break;
             }
         }
-        self.vectors = Matrix6::from_fn(|r, c| v[c][r]);
+        self.vectors = Matrix6::from_column_slice(v.as_flattened());
         self.values = Vector6::from_fn(|i, _| b[i][i]);
     }
 }
@@ -167,16 +209,16 @@ fn rotate(b: &mut Cols, v: &mut Cols, p: usize, q: usize) -> bool {
     // 1 / sqrt(1 + x) = 1 - x/2 + 3x^2/8 - ...: the next term is below 3e-19 for x < 1e-6.
     let c = if tt < 1e-6 { 1.0 - tt * (0.5 - 0.375 * tt) } else { 1.0 / (1.0 + tt).sqrt() };
     let s = t * c;
+    // All six k, without a branch: the entries k = p and k = q write (b_pp, b_pq, b_qq)
+    // are overwritten just below from the values saved above, and no other k reads them.
     for k in 0..6 {
-        if k != p && k != q {
-            let (b_kp, b_kq) = (b[p][k], b[q][k]);
-            let new_p = c * b_kp - s * b_kq;
-            let new_q = s * b_kp + c * b_kq;
-            b[p][k] = new_p;
-            b[k][p] = new_p;
-            b[q][k] = new_q;
-            b[k][q] = new_q;
-        }
+        let (b_kp, b_kq) = (b[p][k], b[q][k]);
+        let new_p = c * b_kp - s * b_kq;
+        let new_q = s * b_kp + c * b_kq;
+        b[p][k] = new_p;
+        b[k][p] = new_p;
+        b[q][k] = new_q;
+        b[k][q] = new_q;
     }
     b[p][p] = b_pp - t * b_pq;
     b[q][q] = b_qq + t * b_pq;
