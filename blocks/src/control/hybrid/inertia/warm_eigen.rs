@@ -47,14 +47,31 @@ const MAX_SWEEPS: usize = 30;
 /// within this of the identity's (a small turn, the columns in correspondence).
 const MAX_TURN: f64 = 0.1;
 
-/// The 15 pairs `(p, q)`, `p < q`, in five rounds of three disjoint pairs.
-const ROUNDS: [[(usize, usize); 3]; 5] = [
+/// The 15 pairs `(p, q)`, `p < q`, in five rounds of three disjoint pairs: `ROUNDS`, and
+/// `sweep`, one Jacobi sweep over them in that order with each pair a compile-time constant
+/// (every index of its rotation is then fixed: no bounds checks, the loops unrolled).
+macro_rules! rounds {
+    ($([$(($p:literal, $q:literal)),*]),*) => {
+        /// The pairs of a sweep, in its order.
+        #[cfg_attr(not(test), allow(dead_code))]
+        const ROUNDS: [[(usize, usize); 3]; 5] = [$([$(($p, $q)),*]),*];
+
+        /// One sweep over the pairs of `ROUNDS` in order; the number of rotations made.
+        fn sweep(b: &mut Cols, v: &mut Cols) -> usize {
+            let mut rotations = 0;
+            $($( rotations += usize::from(rotate::<$p, $q>(b, v)); )*)*
+            rotations
+        }
+    };
+}
+
+rounds!(
     [(0, 1), (2, 3), (4, 5)],
     [(0, 2), (1, 4), (3, 5)],
     [(0, 3), (1, 5), (2, 4)],
     [(0, 4), (1, 3), (2, 5)],
-    [(0, 5), (1, 2), (3, 4)],
-];
+    [(0, 5), (1, 2), (3, 4)]
+);
 
 /// A 6 x 6 matrix as its columns, `m[c][r]`.
 type Cols = [[f64; 6]; 6];
@@ -163,16 +180,9 @@ impl WarmEigen {
         self.rotations = 0;
         for _ in 0..MAX_SWEEPS {
             self.sweeps += 1;
-            let mut rotated = false;
-            for round in &ROUNDS {
-                for &(p, q) in round {
-                    if rotate(&mut b, &mut v, p, q) {
-                        rotated = true;
-                        self.rotations += 1;
-                    }
-                }
-            }
-            if !rotated {
+            let rotated = sweep(&mut b, &mut v);
+            self.rotations += rotated;
+            if rotated == 0 {
                 break;
             }
         }
@@ -185,7 +195,9 @@ impl WarmEigen {
 /// accumulated into the columns of `v`; false (and `b_pq` set to 0) if `b_pq` is
 /// already negligible.
 #[allow(clippy::needless_range_loop)] // b[p][k] and b[k][p], v[p][k] and v[q][k] side by side
-fn rotate(b: &mut Cols, v: &mut Cols, p: usize, q: usize) -> bool {
+#[inline(always)]
+fn rotate<const P: usize, const Q: usize>(b: &mut Cols, v: &mut Cols) -> bool {
+    let (p, q) = (P, Q);
     let b_pq = b[q][p];
     let (b_pp, b_qq) = (b[p][p], b[q][q]);
     if b_pq * b_pq <= EPS * EPS * (b_pp * b_qq).abs() {
@@ -309,6 +321,25 @@ mod tests {
         let warm = sweeps[1..].iter().max().unwrap();
         println!("sweeps: cold {}, warm at most {warm}", sweeps[0]);
         assert!(*warm < sweeps[0]);
+    }
+
+    #[test]
+    fn a_sweep_takes_every_pair_once_in_rounds_of_disjoint_pairs() {
+        let mut seen = [[0usize; 6]; 6];
+        for round in &ROUNDS {
+            let mut used = [false; 6];
+            for &(p, q) in round {
+                assert!(p < q && q < 6);
+                assert!(!used[p] && !used[q], "round {round:?} is not disjoint");
+                (used[p], used[q]) = (true, true);
+                seen[p][q] += 1;
+            }
+        }
+        for p in 0..6 {
+            for q in p + 1..6 {
+                assert_eq!(seen[p][q], 1, "pair ({p}, {q})");
+            }
+        }
     }
 
     #[test]
