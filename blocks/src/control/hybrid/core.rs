@@ -69,6 +69,7 @@ use super::inertia::TaskInertia;
 use super::joint_limits::JointLimits;
 use super::null_space::NullSpace;
 use super::orientation::{desired_orientation, orientation_error, rotation_vector};
+use crate::math::lowpass;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
 /// Gains of the controller (validated by the block).
@@ -215,9 +216,9 @@ pub struct HybridCore {
     joint_limits: JointLimits,
     /// Buffer: the barrier's torque this tick (n).
     tau_lim: Vec<f64>,
-    /// `(dt, e^{-dt / force_tau})`: the low-pass weight of `F̄_c`, computed once per tick
-    /// period instead of twice per tick (`dt` NaN before the first tick).
-    force_decay: (f64, f64),
+    /// `(dt, 1 - e^{-dt / force_tau})`: the weight of [`lowpass::step`] for `F̄_c`, computed
+    /// once per tick period, not twice per tick (`dt` NaN before the first tick).
+    force_weight: (f64, f64),
 }
 
 /// The errors and forces of one tick, to measure the work of the held forces.
@@ -272,7 +273,7 @@ impl HybridCore {
             f_c_lp: None,
             minv_jt_n: vec![0.0; n],
             tau_lim: vec![0.0; n],
-            force_decay: (f64::NAN, 0.0),
+            force_weight: (f64::NAN, 0.0),
         }
     }
 
@@ -296,16 +297,15 @@ impl HybridCore {
         u.f_ref + u.f_c
     }
 
-    /// `F̄_c` after this tick's sample: first order with time constant `force_tau`, started
-    /// at the first sample.
+    /// `F̄_c` after this tick's sample: first order with time constant `force_tau` (the
+    /// project's shared [`lowpass`] step), started at the first sample.
     fn filtered_force(&mut self, u: &ControlInput, dt: f64) -> Vector3<f64> {
         match self.f_c_lp {
             Some(prev) if self.gains.force_tau > 0.0 => {
-                if self.force_decay.0 != dt {
-                    self.force_decay = (dt, (-dt / self.gains.force_tau).exp());
+                if self.force_weight.0 != dt {
+                    self.force_weight = (dt, lowpass::weight(dt, self.gains.force_tau));
                 }
-                let a = self.force_decay.1;
-                prev * a + u.f_c * (1.0 - a)
+                lowpass::step(prev, u.f_c, self.force_weight.1)
             }
             _ => u.f_c,
         }
