@@ -20,6 +20,7 @@ pub mod reducer;
 pub use program::Program;
 pub use reducer::Reducer;
 
+use program::Deferred;
 use reducer::Acc;
 use serde::Serialize;
 use std::fmt;
@@ -64,6 +65,9 @@ pub struct Metric {
     expr: Program,
     to: Option<Program>,
     when: Option<Program>,
+    /// For `final`: the expression evaluated only when the value is asked for, on the inputs
+    /// of the last tick sampled (set by [`Metrics::link`]).
+    deferred: Option<Deferred>,
     acc: Acc,
 }
 
@@ -108,6 +112,7 @@ impl Metric {
             expr: p.expr.0,
             to: p.to.map(|t| t.0),
             when: p.when.map(|w| w.0),
+            deferred: None,
             acc: Acc::default(),
         }
     }
@@ -124,7 +129,10 @@ impl Metric {
         }
         let open = self.window.contains(t, dt) && self.when.as_mut().is_none_or(|w| w.eval(signals, t) > 0.5);
         if !self.reducer.takes_condition() {
-            if open {
+            if let (true, Some(d)) = (open, self.deferred.as_mut()) {
+                d.capture(signals, t);
+                self.acc.value(self.reducer, 0.0); // counts the sample; the value is `d`'s
+            } else if open {
                 let x = self.expr.eval(signals, t);
                 self.acc.value(self.reducer, x);
             }
@@ -137,7 +145,11 @@ impl Metric {
 
     /// The value so far (`None`: no sample, or the event never happened).
     pub fn value(&self) -> Option<f64> {
-        self.acc.result(self.reducer)
+        let v = self.acc.result(self.reducer);
+        match &self.deferred {
+            Some(d) => v.map(|_| d.value()),
+            None => v,
+        }
     }
 
     /// A one-line description: `rms of dot(...) when ... from 60 s`.
@@ -302,6 +314,7 @@ impl Metrics {
     pub fn link(&mut self, slot: impl Fn(usize, usize) -> usize + Copy) {
         for m in &mut self.metrics {
             m.programs().for_each(|p| p.link(slot));
+            m.deferred = (m.reducer == Reducer::Final).then(|| m.expr.deferred());
         }
     }
 

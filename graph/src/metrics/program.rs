@@ -94,9 +94,78 @@ enum Op {
 #[derive(Clone, Debug)]
 pub struct Program {
     ops: Vec<Op>,
+    /// `ops` specialised once their slots are known ([`Program::link`]): what runs per tick.
+    fast: Vec<Fast>,
     regs: Vec<f64>,
     out: usize,
     width: usize,
+}
+
+/// An [`Op`] specialised for the tick: constants live in their registers from the start (no
+/// op), scalar and 3-vector operations have their own fixed-width ops, and a comparison of a
+/// scalar output with a constant reads the signal buffer directly. Each does the same IEEE
+/// operations in the same order as the [`Op`] it replaces, so results are bit for bit the same.
+#[derive(Clone, Copy, Debug)]
+enum Fast {
+    /// One of the generic ops (any width).
+    Op(Op),
+    /// `r[dst] = signals[src]`.
+    Load1 { dst: usize, src: usize },
+    /// Three slots from `signals[src]`.
+    Load3 { dst: usize, src: usize },
+    /// `r[dst] = signals[src] op k` (a comparison or arithmetic with a constant).
+    SigK { op: BinOp, dst: usize, src: usize, k: f64 },
+    /// A scalar unary op.
+    Un1 { op: Un, dst: usize, a: usize },
+    /// A scalar binary op.
+    Bin1 { op: BinOp, dst: usize, a: usize, b: usize },
+    /// An element-wise op on 3-vectors (`sa`/`sb` 0 for a broadcast number).
+    Bin3 { op: BinOp, dst: usize, a: usize, sa: usize, b: usize, sb: usize },
+    /// Norm of a 3-vector.
+    Norm3 { dst: usize, a: usize },
+    /// Dot product of 3-vectors.
+    Dot3 { dst: usize, a: usize, b: usize },
+    /// Angle (deg) between 3-vectors.
+    Angle3 { dst: usize, a: usize, b: usize },
+}
+
+/// `ops` as [`Fast`] ops; the registers of constants are set in `regs`.
+fn specialise(ops: &[Op], regs: &mut [f64]) -> Vec<Fast> {
+    // Constants: set once, never overwritten (every register has one writer).
+    let mut konst = vec![None; regs.len()];
+    for op in ops {
+        if let Op::Const { dst, v } = *op {
+            regs[dst] = v;
+            konst[dst] = Some(v);
+        }
+    }
+    let mut fast: Vec<Fast> = Vec::with_capacity(ops.len());
+    for op in ops {
+        let f = match *op {
+            Op::Const { .. } => continue,
+            Op::Load { dst, len: 1, src, .. } => Fast::Load1 { dst, src },
+            Op::Load { dst, len: 3, src, .. } => Fast::Load3 { dst, src },
+            Op::Unary { op, dst, a, len: 1 } => Fast::Un1 { op, dst, a },
+            Op::Binary { op, dst, a, b, len: 1, .. } => {
+                // Every register is read once (the program is a tree): a scalar load read by
+                // this op alone is folded into it when the other operand is a constant.
+                match (fast.last().copied(), konst[b]) {
+                    (Some(Fast::Load1 { dst: l, src }), Some(k)) if l == a => {
+                        fast.pop();
+                        Fast::SigK { op, dst, src, k }
+                    }
+                    _ => Fast::Bin1 { op, dst, a, b },
+                }
+            }
+            Op::Binary { op, dst, a, sa, b, sb, len: 3 } => Fast::Bin3 { op, dst, a, sa, b, sb },
+            Op::Norm { dst, a, len: 3 } => Fast::Norm3 { dst, a },
+            Op::Dot { dst, a, b, len: 3 } => Fast::Dot3 { dst, a, b },
+            Op::Angle { dst, a, b, len: 3 } => Fast::Angle3 { dst, a, b },
+            other => Fast::Op(other),
+        };
+        fast.push(f);
+    }
+    fast
 }
 
 /// A value under construction: its first register and width.
@@ -306,7 +375,9 @@ impl Program {
     pub fn compile(e: &Expr, blocks: &[BlockInstance]) -> Result<Self, ExprError> {
         let mut c = Compiler { blocks, ops: Vec::new(), regs: 0 };
         let v = c.compile(e)?;
-        Ok(Self { ops: c.ops, regs: vec![0.0; c.regs], out: v.reg, width: v.width })
+        let mut regs = vec![0.0; c.regs];
+        let fast = specialise(&c.ops, &mut regs);
+        Ok(Self { ops: c.ops, fast, regs, out: v.reg, width: v.width })
     }
 
     /// Width of the result (1 for a number).
@@ -321,46 +392,145 @@ impl Program {
                 *src = slot(*block, *port) + *first;
             }
         }
+        self.fast = specialise(&self.ops, &mut self.regs);
     }
 
     /// Evaluates over the signal buffer at time `t`; returns the first element of the result.
     #[inline]
     pub fn eval(&mut self, signals: &[f64], t: f64) -> f64 {
         let r = &mut self.regs;
-        for op in &self.ops {
-            match *op {
-                Op::Const { dst, v } => r[dst] = v,
-                Op::Time { dst } => r[dst] = t,
-                Op::Load { dst, len, src, .. } => r[dst..dst + len].copy_from_slice(&signals[src..src + len]),
-                Op::Copy { dst, src } => r[dst] = r[src],
-                Op::Unary { op, dst, a, len } => {
-                    for k in 0..len {
-                        let x = r[a + k];
-                        r[dst + k] = match op {
-                            Un::Neg => -x,
-                            Un::Not => 1.0 - truth(x),
-                            Un::Abs => x.abs(),
-                            Un::Sqrt => x.sqrt(),
-                        };
-                    }
+        for f in &self.fast {
+            match *f {
+                Fast::Load1 { dst, src } => r[dst] = signals[src],
+                Fast::Load3 { dst, src } => {
+                    let s: &[f64; 3] = signals[src..src + 3].try_into().expect("3 slots");
+                    r[dst..dst + 3].copy_from_slice(s);
                 }
-                Op::Binary { op, dst, a, sa, b, sb, len } => {
-                    for k in 0..len {
-                        let (x, y) = (r[a + k * sa], r[b + k * sb]);
-                        r[dst + k] = binary(op, x, y);
-                    }
+                Fast::SigK { op, dst, src, k } => r[dst] = binary(op, signals[src], k),
+                Fast::Un1 { op, dst, a } => r[dst] = unary(op, r[a]),
+                Fast::Bin1 { op, dst, a, b } => r[dst] = binary(op, r[a], r[b]),
+                Fast::Bin3 { op, dst, a, sa, b, sb } => {
+                    let v = [0, 1, 2].map(|k| binary(op, r[a + k * sa], r[b + k * sb]));
+                    r[dst..dst + 3].copy_from_slice(&v);
                 }
-                Op::Norm { dst, a, len } => r[dst] = r[a..a + len].iter().map(|x| x * x).sum::<f64>().sqrt(),
-                Op::Dot { dst, a, b, len } => r[dst] = dot(&r[a..a + len], &r[b..b + len]),
-                Op::Angle { dst, a, b, len } => {
-                    let (x, y) = (&r[a..a + len], &r[b..b + len]);
-                    let n = (dot(x, x) * dot(y, y)).sqrt().max(1e-300);
-                    r[dst] = (dot(x, y) / n).clamp(-1.0, 1.0).acos().to_degrees();
+                Fast::Norm3 { dst, a } => r[dst] = dot3(r, a, a).sqrt(),
+                Fast::Dot3 { dst, a, b } => r[dst] = dot3(r, a, b),
+                Fast::Angle3 { dst, a, b } => {
+                    let n = (dot3(r, a, a) * dot3(r, b, b)).sqrt().max(1e-300);
+                    r[dst] = (dot3(r, a, b) / n).clamp(-1.0, 1.0).acos().to_degrees();
                 }
+                Fast::Op(op) => generic(op, r, signals, t),
             }
         }
         r[self.out]
     }
+
+    /// The same expression, evaluated later: [`Deferred::capture`] keeps only the values it
+    /// reads at a tick, [`Deferred::value`] evaluates it on them (a `final` needs only the last
+    /// tick's value, so it is evaluated once, when asked for).
+    pub(crate) fn deferred(&self) -> Deferred {
+        let mut program = self.clone();
+        let mut loads = Vec::new();
+        let mut at = 0;
+        for op in &mut program.ops {
+            if let Op::Load { len, src, .. } = op {
+                loads.push((*src, *len, at));
+                *src = at;
+                at += *len;
+            }
+        }
+        program.fast = specialise(&program.ops, &mut program.regs);
+        Deferred { program, loads, snap: vec![0.0; at], t: 0.0 }
+    }
+
+    /// Evaluates with the generic ops only (the reference [`Program::eval`] is checked against).
+    #[cfg(test)]
+    pub(crate) fn eval_generic(&mut self, signals: &[f64], t: f64) -> f64 {
+        for op in &self.ops {
+            generic(*op, &mut self.regs, signals, t);
+        }
+        self.regs[self.out]
+    }
+}
+
+/// A [`Program`] evaluated on the values it read at one tick (see [`Program::deferred`]).
+#[derive(Clone, Debug)]
+pub(crate) struct Deferred {
+    /// The program, its loads reading `snap`.
+    program: Program,
+    /// Per load: (signal slot, slots, offset in `snap`).
+    loads: Vec<(usize, usize, usize)>,
+    snap: Vec<f64>,
+    t: f64,
+}
+
+impl Deferred {
+    /// Keeps what the program reads at time `t` from the signal buffer. Allocates nothing.
+    #[inline]
+    pub(crate) fn capture(&mut self, signals: &[f64], t: f64) {
+        for &(src, len, at) in &self.loads {
+            if len == 1 {
+                self.snap[at] = signals[src];
+            } else {
+                self.snap[at..at + len].copy_from_slice(&signals[src..src + len]);
+            }
+        }
+        self.t = t;
+    }
+
+    /// The program's value at the tick captured last: bit for bit what [`Program::eval`]
+    /// gave then (the same ops on the same numbers).
+    pub(crate) fn value(&self) -> f64 {
+        self.program.clone().eval(&self.snap, self.t)
+    }
+}
+
+/// One generic op, any width.
+#[inline]
+fn generic(op: Op, r: &mut [f64], signals: &[f64], t: f64) {
+    match op {
+        Op::Const { dst, v } => r[dst] = v,
+        Op::Time { dst } => r[dst] = t,
+        Op::Load { dst, len, src, .. } => r[dst..dst + len].copy_from_slice(&signals[src..src + len]),
+        Op::Copy { dst, src } => r[dst] = r[src],
+        Op::Unary { op, dst, a, len } => {
+            for k in 0..len {
+                r[dst + k] = unary(op, r[a + k]);
+            }
+        }
+        Op::Binary { op, dst, a, sa, b, sb, len } => {
+            for k in 0..len {
+                let (x, y) = (r[a + k * sa], r[b + k * sb]);
+                r[dst + k] = binary(op, x, y);
+            }
+        }
+        Op::Norm { dst, a, len } => r[dst] = r[a..a + len].iter().map(|x| x * x).sum::<f64>().sqrt(),
+        Op::Dot { dst, a, b, len } => r[dst] = dot(&r[a..a + len], &r[b..b + len]),
+        Op::Angle { dst, a, b, len } => {
+            let (x, y) = (&r[a..a + len], &r[b..b + len]);
+            let n = (dot(x, x) * dot(y, y)).sqrt().max(1e-300);
+            r[dst] = (dot(x, y) / n).clamp(-1.0, 1.0).acos().to_degrees();
+        }
+    }
+}
+
+#[inline]
+fn unary(op: Un, x: f64) -> f64 {
+    match op {
+        Un::Neg => -x,
+        Un::Not => 1.0 - truth(x),
+        Un::Abs => x.abs(),
+        Un::Sqrt => x.sqrt(),
+    }
+}
+
+/// `dot` of the 3-vectors at registers `a` and `b`: `iter().sum()` starts from -0.0, and
+/// `-0.0 + x == x` bit for bit, so this is [`dot`]'s value.
+#[inline]
+fn dot3(r: &[f64], a: usize, b: usize) -> f64 {
+    let (x, y): (&[f64; 3], &[f64; 3]) =
+        (r[a..a + 3].try_into().expect("3 registers"), r[b..b + 3].try_into().expect("3 registers"));
+    x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
 }
 
 #[inline]

@@ -270,3 +270,46 @@ fn sections_from_the_command_line() {
     let e = add_section(&mut d, "--check", "{metric: nope, max: 1}", Section::Checks).unwrap_err();
     assert!(e.message.contains("no metric `nope`"), "{e}");
 }
+
+/// The specialised ops (fixed widths, constants in registers, a scalar output compared with a
+/// constant read in place) and a deferred `final` give bit for bit the generic ops' values, on
+/// signal buffers full of awkward numbers (signed zeros, tiny, huge, equal to the constants).
+#[test]
+fn specialised_ops_are_the_generic_ones_bit_for_bit() {
+    let exprs = [
+        "src.y",
+        "src.y >= 0.5",
+        "src.y == 1 && src.s1 || !src.s2",
+        "0.5 < src.y",
+        "abs(src.y / 1.5 - 1)",
+        "-sqrt(abs(src.y)) * 2 + t",
+        "dot(src.v + src.v * src.y, src.v - 1)",
+        "norm(src.v / src.y)",
+        "angle_deg(src.v, min(src.v, src.y) + max(src.v, 0.25))",
+        "norm(-abs(src.v)) + src.v[1] + (src.v * 2)[2]",
+        "src.y != 0 && src.y <= 1 || src.y > 2",
+    ];
+    let metrics: String = exprs.iter().enumerate().map(|(i, e)| format!("  m{i}: {{final: \"{e}\"}}\n")).collect();
+    let mut sim = Simulation::new(diagram(&format!("metrics:\n{metrics}")).unwrap_or_else(|e| panic!("{e}")));
+    let n = sim.signals().len();
+    let awkward = [0.0, -0.0, 1.0, 0.5, -1.5, 1e-310, -3e300, 2.0, 0.25, 1.5, -7.25];
+    let mut checked = 0;
+    for seed in 0..400usize {
+        let signals: Vec<f64> = (0..n).map(|k| awkward[(seed * 7 + k * (seed / 11 + 3)) % awkward.len()]).collect();
+        let t = awkward[seed % awkward.len()];
+        for m in sim.diagram().metrics.list() {
+            let fast = m.expr.clone().eval(&signals, t);
+            let generic = m.expr.clone().eval_generic(&signals, t);
+            assert_eq!(fast.to_bits(), generic.to_bits(), "`{}` at seed {seed}: {fast} against {generic}", m.text);
+            let mut d = m.expr.deferred();
+            d.capture(&signals, t);
+            assert_eq!(d.value().to_bits(), generic.to_bits(), "deferred `{}` at seed {seed}", m.text);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 400 * exprs.len());
+    // And through a run: a `final` is the last tick's value.
+    sim.run().unwrap();
+    let v = sim.metrics();
+    assert_eq!(v[0].value, Some(3.0 * (std::f64::consts::TAU * 1999.0 * DT).sin()));
+}
