@@ -425,24 +425,11 @@ fn all_finite(values: &[f64]) -> bool {
 #[inline]
 fn gather(signals: &[f64], buf: &mut [f64], copies: &[Copy]) {
     for c in copies {
-        // Scalars are most wires; the common small widths are copied as fixed-size arrays
-        // (moves, not a call to memmove: 65 calls per tick on Experiment 1 before).
-        match c.len {
-            1 => buf[c.dst] = signals[c.src],
-            3 => copy_n::<3>(signals, buf, c),
-            4 => copy_n::<4>(signals, buf, c),
-            6 => copy_n::<6>(signals, buf, c),
-            7 => copy_n::<7>(signals, buf, c),
-            9 => copy_n::<9>(signals, buf, c),
-            _ => buf[c.dst..c.dst + c.len].copy_from_slice(&signals[c.src..c.src + c.len]),
+        if c.len == 1 {
+            // Scalars are most wires: skip the call to memmove.
+            buf[c.dst] = signals[c.src];
+        } else {
+            buf[c.dst..c.dst + c.len].copy_from_slice(&signals[c.src..c.src + c.len]);
         }
     }
-}
-
-/// One wire of width `N`.
-#[inline(always)]
-fn copy_n<const N: usize>(signals: &[f64], buf: &mut [f64], c: &Copy) {
-    let src: &[f64; N] = signals[c.src..c.src + N].try_into().expect("a wire of width N");
-    let dst: &mut [f64; N] = (&mut buf[c.dst..c.dst + N]).try_into().expect("a wire of width N");
-    *dst = *src;
 }
