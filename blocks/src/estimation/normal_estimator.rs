@@ -118,6 +118,12 @@ pub struct NormalEstimator {
     f_sum: Vector3<f64>,
     /// `F_c` low-passed with `force_tau`, for the thresholds.
     f_filt: Vector3<f64>,
+    /// The bits of the step `dt` the two weights below were computed for (None: not yet).
+    weights_dt: Option<u64>,
+    /// The low-pass weight `lowpass::weight(dt, force_tau)` of `weights_dt`.
+    force_weight: f64,
+    /// Eq. (2)'s decay `exp(-beta_n dt)` over one step of `weights_dt`.
+    decay: f64,
 }
 
 impl NormalEstimator {
@@ -134,6 +140,19 @@ impl NormalEstimator {
             pending: 0.0,
             f_sum: Vector3::zeros(),
             f_filt: Vector3::zeros(),
+            weights_dt: None,
+            force_weight: 0.0,
+            decay: 0.0,
+        }
+    }
+
+    /// Recomputes the per-step constants when `dt` changes (once at a fixed rate): the
+    /// same expressions as computed per step, so the same numbers.
+    fn weights_for(&mut self, dt: f64) {
+        if self.weights_dt != Some(dt.to_bits()) {
+            self.weights_dt = Some(dt.to_bits());
+            self.force_weight = if self.cfg.force_tau > 0.0 { lowpass::weight(dt, self.cfg.force_tau) } else { 1.0 };
+            self.decay = (-self.cfg.beta_n * dt).exp();
         }
     }
 
@@ -158,7 +177,8 @@ impl NormalEstimator {
         // after a lift-off, and the loss of contact was never seen (issue #9, class 2).
         if self.cfg.force_tau > 0.0 {
             if f_c.iter().all(|x| x.is_finite()) {
-                self.f_filt = lowpass::step(self.f_filt, *f_c, lowpass::weight(dt, self.cfg.force_tau));
+                self.weights_for(dt);
+                self.f_filt = lowpass::step(self.f_filt, *f_c, self.force_weight);
             }
         } else {
             self.f_filt = *f_c;
@@ -201,7 +221,8 @@ impl NormalEstimator {
         let (gamma, beta) = (self.cfg.gamma_n, self.cfg.beta_n);
         // eq. (2), exact for v held over the step.
         let m = v * v.transpose() / (1.0 + v.norm_squared());
-        let a = (-beta * dt).exp();
+        self.weights_for(dt);
+        let a = self.decay; // exp(-beta dt)
         let l_next = self.l_n * a + m * ((1.0 - a) / beta);
         // eq. (1): n_c is the direction of dx/dt = -gamma_n L x, exact for frozen L.
         let l_mid = (self.l_n + l_next) * 0.5;

@@ -121,16 +121,17 @@ pub struct AfoConfig {
 pub struct AfoBank {
     cfg: AfoConfig,
     x: [Vec<f64>; 3],
+    /// `sin_cos(phi_i)` of the current state, computed once per integration step: the
+    /// estimate `p_hat_i` (output) and the next step's first RK4 stage share it.
+    sc: [(f64, f64); 3],
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
     initialised: bool,
 }
 
-/// `p_hat` of one axis from its state.
-fn estimate(m: usize, x: &[f64]) -> f64 {
-    let (s1, c1) = x[PHI].sin_cos();
-    estimate_at(m, x, s1, c1)
-}
+/// Length of one axis' state with `M = 1` (the paper's): `[phi, omega, alpha_0, alpha_1,
+/// beta_0, beta_1]`, integrated on fixed-size arrays.
+const N1: usize = A0 + 4;
 
 /// `p_hat` of one axis from its state, with `(s1, c1) = sin_cos(phi)` given.
 fn estimate_at(m: usize, x: &[f64], s1: f64, c1: f64) -> f64 {
@@ -157,9 +158,9 @@ fn coupling(cfg: &AfoConfig, x: &[f64]) -> f64 {
 }
 
 /// Time derivative of one axis' state, eqs. (5)-(8), with gate `g = 1 - kappa`.
-fn deriv(cfg: &AfoConfig, x: &[f64], p: f64, g: f64, dx: &mut [f64]) {
+/// `(s1, c1) = sin_cos(phi)` of `x` given (one sin_cos for the estimate and the coupling).
+fn deriv(cfg: &AfoConfig, x: &[f64], p: f64, g: f64, (s1, c1): (f64, f64), dx: &mut [f64]) {
     let m = cfg.m;
-    let (s1, c1) = x[PHI].sin_cos(); // one sin_cos for the estimate and the coupling
     let e = p - estimate_at(m, x, s1, c1);
     let a = coupling(cfg, x);
     dx[PHI] = x[OMEGA] - g * a * e * s1; // eq. (5), gate on the coupling (module docs)
@@ -174,6 +175,44 @@ fn deriv(cfg: &AfoConfig, x: &[f64], p: f64, g: f64, dx: &mut [f64]) {
     }
 }
 
+/// [`deriv`] for `M = 1` on a fixed-size state: the same operations in the same order
+/// (bit for bit its result), the loops over the harmonics unrolled.
+#[inline(always)]
+fn deriv1(cfg: &AfoConfig, x: &[f64; N1], p: f64, g: f64, (s1, c1): (f64, f64), dx: &mut [f64; N1]) {
+    // estimate_at with m = 1: c = 1, s = 0 for h = 0, then c1, s1.
+    let mut p_hat = 0.0;
+    p_hat += x[A0] * 1.0 + x[A0 + 2] * 0.0;
+    p_hat += x[A0 + 1] * c1 + x[A0 + 3] * s1;
+    let e = p - p_hat;
+    let a = coupling(cfg, x);
+    dx[PHI] = x[OMEGA] - g * a * e * s1; // eq. (5), gate on the coupling (module docs)
+    dx[OMEGA] = -g * a * e * s1; // eq. (6)
+    dx[A0] = g * cfg.eta * 1.0 * e; // eq. (7), c = 0
+    dx[A0 + 1] = g * cfg.eta * c1 * e; // eq. (7), c = 1
+    dx[A0 + 2] = 0.0; // beta_0 (sin 0 = 0)
+    dx[A0 + 3] = 0.0; // beta_1 (absorbed by the phase)
+}
+
+/// One classical RK4 step of one axis with `M = 1` (as [`AfoBank::rk4`], bit for bit);
+/// `sc` is `sin_cos(x[PHI])` on entry and of the new phase on return.
+#[inline(always)]
+fn rk4_1(cfg: &AfoConfig, x: &mut [f64; N1], sc: &mut (f64, f64), p: f64, g: f64, h: f64) {
+    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N1], [0.0; N1], [0.0; N1], [0.0; N1]);
+    deriv1(cfg, x, p, g, *sc, &mut k1);
+    let tmp: [f64; N1] = std::array::from_fn(|j| x[j] + 0.5 * h * k1[j]);
+    deriv1(cfg, &tmp, p, g, tmp[PHI].sin_cos(), &mut k2);
+    let tmp: [f64; N1] = std::array::from_fn(|j| x[j] + 0.5 * h * k2[j]);
+    deriv1(cfg, &tmp, p, g, tmp[PHI].sin_cos(), &mut k3);
+    let tmp: [f64; N1] = std::array::from_fn(|j| x[j] + h * k3[j]);
+    deriv1(cfg, &tmp, p, g, tmp[PHI].sin_cos(), &mut k4);
+    for j in 0..N1 {
+        x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    x[OMEGA] = x[OMEGA].max(cfg.omega_min); // omega_i >= 0 (paper), here >= omega_min
+    x[PHI] = x[PHI].rem_euclid(TAU);
+    *sc = x[PHI].sin_cos();
+}
+
 impl AfoBank {
     /// A bank in its initial state (DC terms set by the first sample).
     pub fn new(cfg: AfoConfig) -> Self {
@@ -183,6 +222,7 @@ impl AfoBank {
         Self {
             cfg,
             x: [x0.clone(), x0.clone(), x0],
+            sc: [0f64.sin_cos(); 3],
             k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             tmp: vec![0.0; n],
             initialised: false,
@@ -209,8 +249,16 @@ impl AfoBank {
         let n_sub = (dt / self.cfg.max_step).ceil().max(1.0) as usize;
         let h = dt / n_sub as f64;
         for (axis, pi) in p.iter().enumerate().take(3) {
-            for _ in 0..n_sub {
-                self.rk4(axis, *pi, g, h);
+            if self.cfg.m == 1 {
+                let cfg = self.cfg;
+                let x: &mut [f64; N1] = (&mut self.x[axis][..]).try_into().expect("M = 1 state");
+                for _ in 0..n_sub {
+                    rk4_1(&cfg, x, &mut self.sc[axis], *pi, g, h);
+                }
+            } else {
+                for _ in 0..n_sub {
+                    self.rk4(axis, *pi, g, h);
+                }
             }
         }
     }
@@ -220,24 +268,25 @@ impl AfoBank {
         let x = &mut self.x[axis];
         let [k1, k2, k3, k4] = &mut self.k;
         let tmp = &mut self.tmp;
-        deriv(&cfg, x, p, g, k1);
+        deriv(&cfg, x, p, g, self.sc[axis], k1);
         for ((t, xi), ki) in tmp.iter_mut().zip(x.iter()).zip(k1.iter()) {
             *t = xi + 0.5 * h * ki;
         }
-        deriv(&cfg, tmp, p, g, k2);
+        deriv(&cfg, tmp, p, g, tmp[PHI].sin_cos(), k2);
         for ((t, xi), ki) in tmp.iter_mut().zip(x.iter()).zip(k2.iter()) {
             *t = xi + 0.5 * h * ki;
         }
-        deriv(&cfg, tmp, p, g, k3);
+        deriv(&cfg, tmp, p, g, tmp[PHI].sin_cos(), k3);
         for ((t, xi), ki) in tmp.iter_mut().zip(x.iter()).zip(k3.iter()) {
             *t = xi + h * ki;
         }
-        deriv(&cfg, tmp, p, g, k4);
+        deriv(&cfg, tmp, p, g, tmp[PHI].sin_cos(), k4);
         for (j, xi) in x.iter_mut().enumerate() {
             *xi += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
         }
         x[OMEGA] = x[OMEGA].max(cfg.omega_min); // omega_i >= 0 (paper), here >= omega_min
         x[PHI] = x[PHI].rem_euclid(TAU);
+        self.sc[axis] = x[PHI].sin_cos();
     }
 
     /// Frequency `omega_i` (rad/s).
@@ -262,7 +311,8 @@ impl AfoBank {
 
     /// Estimate `p_hat_i` (m).
     pub fn p_hat(&self, i: usize) -> f64 {
-        estimate(self.cfg.m, &self.x[i])
+        let (s1, c1) = self.sc[i];
+        estimate_at(self.cfg.m, &self.x[i], s1, c1)
     }
 
     /// The whole state of axis `i`: `[phi, omega, alpha_0..=alpha_M, beta_0..=beta_M]`.

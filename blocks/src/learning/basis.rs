@@ -138,20 +138,26 @@ impl PeriodicBasis {
         };
         let (sin, cos) = phi.sin_cos();
         psi.fill(0.0);
-        // The nearest centre; the window wraps around the period.
+        let psi = &mut psi[..n];
+        // The nearest centre; the window wraps around the period (an index stepped and
+        // wrapped by hand: no division per kernel).
         let nearest = (phi * n as f64 / TAU).round().rem_euclid(n as f64) as usize % n;
-        let first = nearest + n - r;
+        let first = (nearest + n - r) % n;
         let mut top = f64::NEG_INFINITY;
-        for j in (first..=first + 2 * r).map(|j| j % n) {
+        let mut j = first;
+        for _ in 0..=2 * r {
             let (cos_c, sin_c) = self.trig[j];
             let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
             let e = self.h * (cos_diff - 1.0);
             psi[j] = e;
             top = top.max(e);
+            j = if j + 1 == n { 0 } else { j + 1 };
         }
-        for j in (first..=first + 2 * r).map(|j| j % n) {
+        let mut j = first;
+        for _ in 0..=2 * r {
             let e = psi[j];
             psi[j] = if e >= top - NEGLIGIBLE { e.exp() } else { 0.0 };
+            j = if j + 1 == n { 0 } else { j + 1 };
         }
     }
 
@@ -254,7 +260,28 @@ pub fn normalized_mix(psi: &[f64], w: &[f64], out: &mut [f64]) {
     let n = psi.len();
     let dim = out.len();
     let mut sum = -0.0;
-    if dim <= MIX_AXES {
+    if dim == 3 && w.len() >= 3 * n {
+        // The DMP's and the force profile's three axes: the rows split once (no index
+        // arithmetic or bounds check per kernel), the same additions in the same order as
+        // the general branch below.
+        let (w0, rest) = w.split_at(n);
+        let (w1, w2) = rest.split_at(n);
+        let mut acc = [-0.0f64; 3];
+        for (((&p, a), b), c) in psi.iter().zip(w0).zip(w1).zip(&w2[..n]) {
+            if p != 0.0 {
+                sum += p;
+                acc[0] += a * p;
+                acc[1] += b * p;
+                acc[2] += c * p;
+            }
+        }
+        if sum > f64::MIN_POSITIVE {
+            for (o, a) in out.iter_mut().zip(&acc) {
+                *o = a / sum;
+            }
+            return;
+        }
+    } else if dim <= MIX_AXES {
         let mut acc = [-0.0f64; MIX_AXES];
         for (j, &p) in psi.iter().enumerate() {
             if p != 0.0 {
@@ -429,6 +456,27 @@ mod tests {
         assert_eq!(PeriodicBasis::new(30, 150.0).reach, Some(4));
         assert_eq!(PeriodicBasis::new(30, 300.0).reach, Some(3));
         assert!(windowed_somewhere);
+    }
+
+    #[test]
+    fn three_axes_mix_as_each_axis_alone_bit_for_bit() {
+        let b = PeriodicBasis::new(30, 150.0);
+        let mut psi = vec![0.0; 30];
+        let w: Vec<f64> = (0..90).map(|k| ((k * 37 % 91) as f64 * 0.173).sin() * 12.0).collect();
+        for k in 0..2000 {
+            b.eval(k as f64 * 0.0071, &mut psi);
+            let mut all = [0.0; 3];
+            normalized_mix(&psi, &w, &mut all);
+            for (i, a) in all.iter().enumerate() {
+                let mut one = [0.0];
+                normalized_mix(&psi, &w[i * 30..(i + 1) * 30], &mut one);
+                assert_eq!(a.to_bits(), one[0].to_bits(), "axis {i}, k {k}");
+            }
+        }
+        // Every kernel underflowed: the largest one's weights, as on the general path.
+        let mut all = [0.0; 3];
+        normalized_mix(&[0.0; 30], &w, &mut all);
+        assert_eq!(all, [w[0], w[30], w[60]]);
     }
 
     #[test]

@@ -203,6 +203,10 @@ pub struct FrequencyExtractorBlock {
     means: Option<[PeriodMean; 3]>,
     /// Samples per period at 1 rad/s times `mean_periods`: `mean_periods 2 pi / dt`.
     samples_per_rad: f64,
+    /// The bits of the last output's `omega_i` and variances, with its `Omega` and
+    /// weights: eq. (9) is evaluated again only when one of them changed (never while
+    /// the window is frozen, most of a run).
+    last: Option<([u64; 3], [u64; 3], f64, [f64; 3])>,
 }
 
 const IN_P: usize = 0;
@@ -242,6 +246,7 @@ impl BlockKind for FrequencyExtractorBlock {
             freeze_above: check::in_range("freeze_above", p.freeze_above, 0.0, 1.0)?,
             means,
             samples_per_rad: mean_periods * TAU / _ctx.dt,
+            last: None,
         })
     }
 }
@@ -278,9 +283,21 @@ impl Block for FrequencyExtractorBlock {
                 *o = m.mean().unwrap_or(*o);
             }
         }
-        let (o, p_bar) = self.core.extract(&omega);
+        let p_v = self.core.variances();
+        let key = (omega.map(f64::to_bits), p_v.map(f64::to_bits));
+        let (o, p_bar) = match self.last {
+            Some((w, v, o, p_bar)) if (w, v) == key => (o, p_bar),
+            _ => {
+                // FrequencyExtractor::extract on the variances just read.
+                let c = &self.core;
+                let mut p_bar = [0.0; 3];
+                let o = fundamental_frequency(&omega, &p_v, c.a_s, c.p0, c.omega_floor, &mut p_bar);
+                self.last = Some((key.0, key.1, o, p_bar));
+                (o, p_bar)
+            }
+        };
         y.set_f64(OUT_OMEGA, o);
-        y.set_slice(OUT_PV, &self.core.variances());
+        y.set_slice(OUT_PV, &p_v);
         y.set_slice(OUT_PBAR, &p_bar);
         y.set_slice(OUT_OMEGA_USED, &omega);
     }
