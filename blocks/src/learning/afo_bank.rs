@@ -472,6 +472,52 @@ mod tests {
         assert!(err < 2e-3, "|p - p_hat| = {err}");
     }
 
+    /// The general RK4 step of one axis on a `Vec` state, `sin_cos` of every stage's phase
+    /// computed afresh (what `AfoBank::rk4` was before the `M = 1` path and the shared
+    /// `sin_cos`).
+    fn reference_rk4(cfg: &AfoConfig, x: &mut [f64], p: f64, g: f64, h: f64) {
+        let n = x.len();
+        let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        deriv(cfg, x, p, g, x[PHI].sin_cos(), &mut k1);
+        let t: Vec<f64> = x.iter().zip(&k1).map(|(xi, ki)| xi + 0.5 * h * ki).collect();
+        deriv(cfg, &t, p, g, t[PHI].sin_cos(), &mut k2);
+        let t: Vec<f64> = x.iter().zip(&k2).map(|(xi, ki)| xi + 0.5 * h * ki).collect();
+        deriv(cfg, &t, p, g, t[PHI].sin_cos(), &mut k3);
+        let t: Vec<f64> = x.iter().zip(&k3).map(|(xi, ki)| xi + h * ki).collect();
+        deriv(cfg, &t, p, g, t[PHI].sin_cos(), &mut k4);
+        for (j, xi) in x.iter_mut().enumerate() {
+            *xi += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        x[OMEGA] = x[OMEGA].max(cfg.omega_min);
+        x[PHI] = x[PHI].rem_euclid(TAU);
+    }
+
+    #[test]
+    fn the_fixed_size_paths_are_the_general_step_bit_for_bit() {
+        for m in [1, 2] {
+            let cfg = AfoConfig { m, ..default_core().cfg };
+            let mut c = AfoBank::new(cfg);
+            let mut x: Vec<Vec<f64>> = (0..3).map(|i| c.state(i).to_vec()).collect();
+            let dt = 0.001;
+            for k in 0..20_000 {
+                let t = k as f64 * dt;
+                let p = signal(t) + Vector3::new(0.01 * (7.0 * t).sin(), 0.0, 0.0);
+                let kappa = if k < 12_000 { 0.0 } else { 0.4 + 0.5 * (t - 12.0).sin().abs() };
+                c.step(dt, p.as_slice(), kappa, false);
+                for (i, xi) in x.iter_mut().enumerate() {
+                    if k == 0 {
+                        xi[A0] = p[i];
+                    }
+                    reference_rk4(&cfg, xi, p[i], 1.0 - kappa, dt);
+                    let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(c.state(i)), bits(xi), "m {m}, axis {i}, tick {k}");
+                    let (s1, c1) = xi[PHI].sin_cos();
+                    assert_eq!(c.p_hat(i).to_bits(), estimate_at(m, xi, s1, c1).to_bits());
+                }
+            }
+        }
+    }
+
     #[test]
     fn kappa_one_freezes_bit_for_bit_and_learning_resumes() {
         let mut c = default_core();

@@ -22,6 +22,11 @@ pub struct SavitzkyGolay {
     m: usize,
     /// `c[d][k]`: weight of sample `k` (0 = oldest) in the `d`-th derivative.
     c: [Vec<f64>; 3],
+    /// `[c[0][k], c[1][k], c[2][k], 0]`: sample `k`'s three weights side by side, for
+    /// [`Self::apply3`]'s four-lane loop.
+    c4: Vec<[f64; 4]>,
+    /// The CPU has AVX (four-lane `f64` arithmetic): [`Self::apply3`] takes the wide loop.
+    wide: bool,
 }
 
 impl SavitzkyGolay {
@@ -38,12 +43,13 @@ impl SavitzkyGolay {
         let g = (&vt * &v).try_inverse()?;
         let pinv = g * vt; // (DEGREE + 1) x len: polynomial coefficients in u
         let scale = m as f64 * dt;
-        let c = [
+        let c: [Vec<f64>; 3] = [
             pinv.row(0).iter().copied().collect(),
             pinv.row(1).iter().map(|x| x / scale).collect(),
             pinv.row(2).iter().map(|x| 2.0 * x / (scale * scale)).collect(),
         ];
-        Some(Self { m, c })
+        let c4 = (0..len).map(|k| [c[0][k], c[1][k], c[2][k], 0.0]).collect();
+        Some(Self { m, c, c4, wide: has_avx() })
     }
 
     /// Half-width `m`: the delay of the estimate, in samples.
@@ -86,6 +92,11 @@ impl SavitzkyGolay {
         let [r0, r1, r2] = rings;
         assert!(r0.len() == len && r1.len() == len && r2.len() == len, "rings of the window's length");
         let split = oldest % len;
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only where the CPU reports AVX (`has_avx`).
+            return unsafe { self.apply3_wide(rings, split) };
+        }
         let mut out = [[0.0; 3]; 3];
         let [c0, c1, c2] = &self.c;
         // Oldest to newest, in two contiguous runs: ring[split..] with the first
@@ -103,6 +114,49 @@ impl SavitzkyGolay {
             }
         }
         out
+    }
+
+    /// [`Self::apply3`] with AVX: per sample and axis one four-lane product of the sample
+    /// with its three weights (and a 0) added to the axis' four-lane sum. Each lane is the
+    /// scalar loop's `o[d] += c_d * x`, the same products added in the same order (no
+    /// fused multiply-add), so the result is bit for bit the scalar loop's: 12 instructions
+    /// per sample instead of 28 with two-lane SSE2 and its shuffles.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn apply3_wide(&self, rings: [&[f64]; 3], split: usize) -> [[f64; 3]; 3] {
+        use std::arch::x86_64::{__m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd};
+        use std::arch::x86_64::{_mm256_setzero_pd, _mm256_storeu_pd};
+        let len = self.len();
+        let [r0, r1, r2] = rings;
+        let mut acc: [__m256d; 3] = [_mm256_setzero_pd(); 3];
+        for (from, to, first) in [(split, len, 0), (0, split, len - split)] {
+            let samples = r0[from..to].iter().zip(&r1[from..to]).zip(&r2[from..to]);
+            for (((x0, x1), x2), c) in samples.zip(&self.c4[first..first + (to - from)]) {
+                // SAFETY: `c` is four contiguous f64 (an unaligned load).
+                let c = unsafe { _mm256_loadu_pd(c.as_ptr()) };
+                for (a, x) in acc.iter_mut().zip([*x0, *x1, *x2]) {
+                    *a = _mm256_add_pd(*a, _mm256_mul_pd(c, _mm256_set1_pd(x)));
+                }
+            }
+        }
+        acc.map(|a| {
+            let mut lanes = [0.0f64; 4];
+            // SAFETY: `lanes` holds four f64 (an unaligned store).
+            unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), a) };
+            [lanes[0], lanes[1], lanes[2]]
+        })
+    }
+}
+
+/// Whether the CPU has AVX (checked once, when a filter is built).
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -151,6 +205,24 @@ mod tests {
             for (a, ring) in rings.iter().enumerate() {
                 assert_eq!(all[a], sg.apply(ring, oldest), "axis {a}, oldest {oldest}");
             }
+        }
+    }
+
+    #[test]
+    fn the_wide_loop_is_the_scalar_loop_bit_for_bit() {
+        let mut sg = SavitzkyGolay::new(100, 0.001).unwrap();
+        let len = sg.len();
+        let rings: Vec<Vec<f64>> = (0..3)
+            .map(|a| (0..len).map(|k| ((k * 13 + a * 5) as f64 * 0.011).sin() * (0.3 + a as f64)).collect())
+            .collect();
+        let r = [&rings[0][..], &rings[1][..], &rings[2][..]];
+        let wide = sg.wide;
+        let fast: Vec<_> = (0..len + 3).map(|o| sg.apply3(r, o)).collect();
+        sg.wide = false;
+        for (o, f) in fast.iter().enumerate() {
+            let scalar = sg.apply3(r, o);
+            let bits = |x: &[[f64; 3]; 3]| x.map(|v| v.map(f64::to_bits));
+            assert_eq!(bits(f), bits(&scalar), "oldest {o} (wide loop taken: {wide})");
         }
     }
 

@@ -229,7 +229,6 @@ struct Intent {
     push: Vector3<f64>,
 }
 
-#[derive(Clone, Copy, Debug)]
 struct Eval {
     action: Action,
     hands_on: bool,
@@ -266,25 +265,6 @@ pub struct Operator {
     tremor_a: f64,
     /// Weight of one tick's felt force in `f_feel` ([`lowpass::weight`] of `feel_tau`).
     feel_a: f64,
-    /// The last [`Operator::act_memo`]: the bits of its time and senses, and what it gave
-    /// (the block's output and its update evaluate the person on the same inputs).
-    memo: Option<([u64; SENSE_BITS], Eval)>,
-}
-
-/// Number of `f64` in a time and its [`Senses`].
-const SENSE_BITS: usize = 1 + 3 * 6 + 1 + 4;
-
-/// The bits of `t` and of every number in `s`.
-fn sense_bits(t: f64, s: &Senses) -> [u64; SENSE_BITS] {
-    let mut k = [0u64; SENSE_BITS];
-    let q = s.quat.coords;
-    let all = [s.p, s.v, s.f_c, s.normal, s.point, s.w];
-    let flat =
-        std::iter::once(t).chain(all.iter().flat_map(|v| v.iter().copied())).chain([s.kappa]).chain(q.iter().copied());
-    for (b, x) in k.iter_mut().zip(flat) {
-        *b = x.to_bits();
-    }
-    k
 }
 
 fn center_point(d: &Demonstrate, f: &PlaneFrame) -> Vector3<f64> {
@@ -318,7 +298,7 @@ impl Operator {
         };
         let tremor_a = (-std::f64::consts::TAU * tremor_hz * dt).exp();
         let feel_a = lowpass::weight(dt, hand.feel_tau);
-        Self { hand, steps, st, started: false, gauss, tremor, tremor_std, tremor_a, feel_a, memo: None }
+        Self { hand, steps, st, started: false, gauss, tremor, tremor_std, tremor_a, feel_a }
     }
 
     /// Index of the current step (`steps.len()` after the script).
@@ -463,23 +443,12 @@ impl Operator {
         self.eval(&self.current(t, s), t, s).action
     }
 
-    /// [`Operator::act`], remembered for the [`Operator::update`] that follows on the same
-    /// `t` and senses (bit for bit what `update` would evaluate again).
-    pub fn act_memo(&mut self, t: f64, s: &Senses) -> Action {
-        let ev = self.eval(&self.current(t, s), t, s);
-        self.memo = Some((sense_bits(t, s), ev));
-        ev.action
-    }
-
     /// Advances the person from `t` to `t + dt` (`dt` the tick period given to [`Operator::new`]:
     /// the felt force's weight is computed there).
     pub fn update(&mut self, t: f64, dt: f64, s: &Senses) {
         let mut st = self.current(t, s);
-        let ev = match self.memo.take() {
-            Some((key, ev)) if key == sense_bits(t, s) => ev,
-            _ => self.eval(&st, t, s),
-        };
         self.started = true;
+        let ev = self.eval(&st, t, s);
         let h = self.hand;
         // The felt force the person notices contact on (exact first-order step over dt).
         st.f_feel = lowpass::step(st.f_feel, ev.f_felt, self.feel_a);
@@ -692,7 +661,7 @@ impl Block for OperatorBlock {
     }
 
     fn output(&mut self, tick: &Tick, u: &Inputs, y: &mut Outputs) {
-        let a = self.core.act_memo(tick.t, &senses(u));
+        let a = self.core.act(tick.t, &senses(u));
         y.set_vec3(F_H, &a.f_h);
         y.set_vec3(TARGET, &a.target);
         y.set_f64(PHASE, a.phase);
