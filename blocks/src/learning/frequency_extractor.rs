@@ -203,10 +203,17 @@ pub struct FrequencyExtractorBlock {
     means: Option<[PeriodMean; 3]>,
     /// Samples per period at 1 rad/s times `mean_periods`: `mean_periods 2 pi / dt`.
     samples_per_rad: f64,
-    /// The bits of the last output's `omega_i` and variances, with its `Omega` and
-    /// weights: eq. (9) is evaluated again only when one of them changed (never while
-    /// the window is frozen, most of a run).
-    last: Option<([u64; 3], [u64; 3], f64, [f64; 3])>,
+    /// The last output's eq. (9): evaluated again only when its inputs changed (never
+    /// while the window is frozen, most of a run).
+    last: Option<Eq9Memo>,
+}
+
+/// One evaluation of eq. (9): the bits of its `omega_i` and variances, its `Omega` and weights.
+#[derive(Clone, Copy)]
+struct Eq9Memo {
+    key: ([u64; 3], [u64; 3]),
+    omega: f64,
+    p_bar: [f64; 3],
 }
 
 const IN_P: usize = 0;
@@ -286,13 +293,13 @@ impl Block for FrequencyExtractorBlock {
         let p_v = self.core.variances();
         let key = (omega.map(f64::to_bits), p_v.map(f64::to_bits));
         let (o, p_bar) = match self.last {
-            Some((w, v, o, p_bar)) if (w, v) == key => (o, p_bar),
+            Some(m) if m.key == key => (m.omega, m.p_bar),
             _ => {
                 // FrequencyExtractor::extract on the variances just read.
                 let c = &self.core;
                 let mut p_bar = [0.0; 3];
                 let o = fundamental_frequency(&omega, &p_v, c.a_s, c.p0, c.omega_floor, &mut p_bar);
-                self.last = Some((key.0, key.1, o, p_bar));
+                self.last = Some(Eq9Memo { key, omega: o, p_bar });
                 (o, p_bar)
             }
         };

@@ -119,7 +119,7 @@ impl SavitzkyGolay {
     /// [`Self::apply3`] with AVX: per sample and axis one four-lane product of the sample
     /// with its three weights (and a 0) added to the axis' four-lane sum. Each lane is the
     /// scalar loop's `o[d] += c_d * x`, the same products added in the same order (no
-    /// fused multiply-add), so the result is bit for bit the scalar loop's: 12 instructions
+    /// fused multiply-add), so the result is bit for bit the scalar loop's: 14 instructions
     /// per sample instead of 28 with two-lane SSE2 and its shuffles.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
