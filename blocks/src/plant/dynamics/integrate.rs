@@ -10,24 +10,40 @@
 //!   applied through the tip Jacobian `J_c`; `F_h`: the person's force at the
 //!   handle point, through that point's Jacobian `J_h`.
 //!
-//! Each step of length `dt` is split into sub-steps of the fourth-order
-//! Runge-Kutta-Nyström method on `(q, q̇)` with the inputs held (classical RK4's weights
-//! and velocity stages, with Nyström's stage positions for `q̈ = f(q, q̇)`:
-//! `Q_2 = Q_3 = q + h/2 q̇ + h²/8 k_1`, `Q_4 = q + h q̇ + h²/2 k_3`; the update of `q` is
-//! RK4's, `q + h q̇ + h²/6 (k_1 + k_2 + k_3)`). Stages 2 and 3 share their position, so
-//! their kinematics, mass matrix, its factor and `g` are computed once: three of those
-//! per sub-step instead of four, at the same order; contact, torque saturation
-//! and gravity compensation are evaluated at every stage. After each sub-step the
+//! Each step of length `dt` is split into sub-steps of a Runge-Kutta-Nyström method on
+//! `(q, q̇)` with the inputs held: classical RK4's weights and velocity stages, with
+//! stage positions chosen so that only two configurations per sub-step need kinematics,
+//! a mass matrix, its factor and `g`: `Q_2 = Q_3 = q + h/2 q̇ + h²/8 k_1` (Nyström's), and
+//! `Q_4 = q + h q̇ + h²/6 (k_1 + k_2 + k_3)`, the sub-step's end position itself (the update
+//! of `q` is RK4's, that same expression, so the end state's derivative, evaluated anyway
+//! for the error estimate and the next sub-step, reuses stage 4's configuration: only its
+//! bias `C q̇ + g` at the new velocity is computed). Contact, torque saturation and gravity
+//! compensation are evaluated at every stage.
+//!
+//! **The order this costs, and why it is kept.** Nyström's `Q_4 = q + h q̇ + h²/2 k_3`
+//! satisfies the fourth-order condition `Σ b_i Σ_j a_ij c_j = 1/24`; the end position gives
+//! `1/36`, so the velocity's local error gains the term `h⁴/72 (∂f/∂q) q⃛` (the method is
+//! third order in that one term, fourth order otherwise; the position stays fourth order).
+//! `∂f/∂q` is the position stiffness seen through `M^{-1}`: here the contact spring,
+//! `k a_n` = 20000 N/m / 2.7 kg = 7.4e3 1/s² on the wipe's table, so the term is
+//! `1e-12 s⁴ × 7.4e3 / 72 × q⃛` ≈ 1e-10 m/s per millisecond for a tip jerk of 1 m/s³,
+//! a contact force of 1e-8 N through the damper, three orders under the error
+//! tolerance (`TOL_FORCE`, 3e-5 N per sub-step). Measured over Experiment 1 and on the
+//! energy test: see `tests/integrator_accuracy.rs` and `free_arm_conserves_energy`.
+//! Against Nyström's stage 4 it saves one kinematics + mass matrix + Cholesky factor
+//! per sub-step (three per sub-step before, two now). After each sub-step the
 //! joint velocity is clamped to its limit and the position stopped at its limit (an
 //! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
 //! [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
 //!
 //! **Adaptive sub-steps, error-controlled.** Every sub-step also evaluates the derivative
 //! `k_5` at its end state (the next sub-step's first stage, so free within a tick; for the
-//! tick's last sub-step one extra stage, whose kinematics, mass matrix, Cholesky factor and
-//! bias `C q̇ + g` are cached and serve the next tick's first stage and
-//! [`ArmSim::observe`]). With it the embedded third-order solution
-//! `b̂ = (1/6, 1/3, 1/3, 0, 1/6)` gives the local error estimate `h/6 (k_4 - k_5)`, which
+//! tick's last sub-step one extra stage, at stage 4's configuration: its bias `C q̇ + g` is
+//! computed, and with the kinematics, mass matrix and Cholesky factor cached it serves the
+//! next tick's first stage and [`ArmSim::observe`]). With it the embedded third-order
+//! solution `b̂ = (1/6, 1/3, 1/3, 0, 1/6)` (still third order with `Q_4` at the end
+//! position) gives the local error estimate `h/6 (k_4 - k_5)` (`k_4` and `k_5` now share
+//! their position: they differ by the velocity-dependent terms), which
 //! is seen at the tip (`J_c e`) and weighed by the contact's stiffness
 //! ([`error_ratio`](super::step_size::error_ratio)); the largest ratio of a tick's
 //! sub-steps sets the next tick's count (`N (r / ERROR_SAFETY)^(1/4)`), and a tick whose
@@ -49,7 +65,8 @@
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
 //! configuration-dependent `M(q)`) drifted by 10 % of the kinetic energy over 10 s of a
 //! free, chaotic fall of the LWR at 10 sub-steps per ms; RK4 at 4 sub-steps per ms
-//! keeps it within 1e-8 of it (test `free_arm_conserves_energy`). Its stability bound,
+//! keeps it within 3.6e-7 of it with stage 4 at the end position (test
+//! `free_arm_conserves_energy`, bound 1e-3; this doc gave 1e-8 with Nyström's `Q_4`). Its stability bound,
 //! `|λ h| < 2.78` for real and `|ω h| < 2.8` for oscillatory modes, is wider than
 //! semi-implicit Euler's `|ω h| < 2`. The stiffest modes in the wiping task are the
 //! contact spring (`ω = sqrt(k / m_n)`, `m_n` the tip's effective mass along the normal,
@@ -342,10 +359,11 @@ impl ArmSim {
         }
     }
 
-    /// One fourth-order Runge-Kutta-Nyström sub-step of `(q, q̇)` from the first stage in
-    /// `acc` (RK4's weights and velocity stages; the stage positions
-    /// `q + h/2 q̇ + h²/8 k_1` for stages 2 and 3, `q + h q̇ + h²/2 k_3` for stage 4, so
-    /// stages 2 and 3 share their kinematics, mass matrix and factor), then the limits, then the derivative at the new state into `acc` (the
+    /// One Runge-Kutta-Nyström sub-step of `(q, q̇)` from the first stage in `acc` (RK4's
+    /// weights and velocity stages; the stage positions `q + h/2 q̇ + h²/8 k_1` for stages 2
+    /// and 3, the end position `q + h q̇ + h²/6 (k_1 + k_2 + k_3)` for stage 4, so stages 2
+    /// and 3 share their kinematics, mass matrix and factor, and stage 4 shares the end
+    /// state's), then the limits, then the derivative at the new state into `acc` (the
     /// next sub-step's first stage; with `last`, evaluated for the error estimate only).
     /// The error of the embedded third-order solution that takes that derivative as a
     /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
@@ -354,18 +372,28 @@ impl ArmSim {
         self.sum_v.copy_from(&self.qd);
         self.sum_a.copy_from(&self.acc);
         for (stage, (c, w)) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
-            // Nyström's positions: q + c h (q̇ + (c h / 2) k), k the previous stage's q̈
-            // (k_1 for stages 2 and 3, which share it, k_3 for stage 4).
-            if stage != 1 {
-                let ch = c * h;
-                for i in 0..self.qs.len() {
-                    self.qs[i] = self.q[i] + ch * (self.qd[i] + 0.5 * ch * self.acc[i]);
-                }
-            }
             self.qds.copy_from(&self.qd);
             self.qds.axpy(c * h, &self.acc, 1.0);
-            self.accel(tau, f_h, t_h, w / 6.0, false);
             self.sum_v.axpy(w, &self.qds, 1.0);
+            match stage {
+                // Nyström's position for stages 2 and 3: q + h/2 (q̇ + h/4 k_1).
+                0 => {
+                    let ch = c * h;
+                    for i in 0..self.qs.len() {
+                        self.qs[i] = self.q[i] + ch * (self.qd[i] + 0.5 * ch * self.acc[i]);
+                    }
+                }
+                1 => {} // stage 3 shares stage 2's position
+                // Stage 4 at the sub-step's end position q + h/6 (q̇ + 2 Q̇_2 + 2 Q̇_3 + Q̇_4)
+                // = q + h q̇ + h²/6 (k_1 + k_2 + k_3), computed as the update below computes
+                // it (bit for bit): the end state's kinematics, mass matrix and factor are
+                // this stage's (see the module doc for the order this costs).
+                _ => {
+                    self.qs.copy_from(&self.q);
+                    self.qs.axpy(h / 6.0, &self.sum_v, 1.0);
+                }
+            }
+            self.accel(tau, f_h, t_h, w / 6.0, false);
             self.sum_a.axpy(w, &self.acc, 1.0);
         }
         self.qd4.copy_from(&self.qds);
@@ -462,9 +490,13 @@ impl ArmSim {
                 self.stage_free = true;
             }
         }
-        self.kin.add_point_force(&tip, &f_c, &mut self.acc);
+        // J_c^T F_c + J_h^T [F_h; T_h] as one wrench about the base origin: one pass over the joints.
         let handle = self.kin.point_on_last(&self.handle);
-        self.kin.add_wrench(&handle, f_h, t_h, &mut self.acc);
+        let mut wrench = Spatial::force_at(&tip, &f_c) + Spatial::force_at(&handle, f_h);
+        wrench.ang += t_h;
+        for (a, s) in self.acc.iter_mut().zip(&self.kin.s) {
+            *a += s.dot(&wrench);
+        }
         // q̈ = M^{-1} rhs with the factor of the state.
         if self.factor_ok {
             cholesky::solve(self.m.as_slice(), n, self.acc.as_mut_slice());
@@ -520,7 +552,11 @@ impl ArmSim {
         let n = self.dof();
         self.qs.copy_from(&self.q);
         self.place_at_qs();
-        self.kin.velocities(&self.qd, &mut self.rnea.v);
+        // The bodies' twists: the last RNEA's (at this state after a step, bit for bit
+        // what `velocities` gives), else computed.
+        if !(self.bias_ok && self.bias_qd == self.qd) {
+            self.kin.velocities(&self.qd, &mut self.rnea.v);
+        }
         let v_last = self.rnea.v[n - 1];
         let tip = self.kin.tip(&self.chain);
         obs.p = tip.pos;
