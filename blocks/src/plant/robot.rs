@@ -27,9 +27,9 @@
 //!   the run without it).
 //!
 //! `M` by the composite-rigid-body algorithm, `C q̇ + g` by recursive Newton-Euler,
-//! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in fourth-order Runge-Kutta
-//! sub-steps with the inputs held, at least `substeps`, more when the contact's stiffness
-//! needs them ([`dynamics::step_size`](super::dynamics::step_size)); contact is
+//! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in Runge-Kutta sub-steps (RK4's
+//! weights, two configurations per sub-step: [`ArmSim`]'s doc) with the inputs held, at
+//! least `substeps`, more when the local error or the contact's stiffness needs them ([`dynamics::step_size`](super::dynamics::step_size)); contact is
 //! evaluated at every stage.
 //! Velocities are clamped at the URDF velocity limits and positions stopped at the
 //! position limits (inelastic); `limit` is true on a tick whose update reached a
