@@ -78,6 +78,18 @@
 //! printed `|F_h|`. Printed, a 20 N demonstration makes the bracket `1 - 20^3 / lambda_2 <= 0`
 //! for ever.
 //!
+//! # A faster start after a takeover (a deviation: `f_min_retaught`)
+//! Once kappa has been 1 and falls to `rearm` (a grab: the person teaches again), eq. (4) uses
+//! `f_min_retaught` (0.05) for `f_min` until kappa is 1 again: from 0 at a full bracket kappa
+//! reaches 1 after `ln(21) = 3.0 s` instead of `ln(101) = 4.6 s`. The bracket is unchanged: kappa
+//! still rises only once the DMP tracks the new pattern (the tracking error term holds it until
+//! then, 2.1-2.6 periods after the grabs of the envelope); measured, the printed rise from 0 after
+//! that took 1.3-1.5 periods of a 3-3.5 s pattern even with a perfect bracket, so no change of
+//! the bracket's terms brought those grabs under 4 periods (README: deviations). The first
+//! demonstration keeps the printed `f_min`: its slow start is what lets eq. (9) settle before
+//! eqs. (5)-(8) freeze; after a grab the frequency comes from `reseeded_frequency`'s period
+//! estimate, in use before the DMP tracks. `f_min_retaught = 0` is the printed form.
+//!
 //! # Integration
 //! Over a tick the inputs are held, so eq. (4) is linear in `kappa`:
 //! with `a` the bracket, `kappa + f_r f_min` grows exactly like
@@ -102,7 +114,7 @@
 //! # Parameters
 //! See [`AutomationLevelParams`]: `f_r = 1 s`, `f_min = 0.01 /s`,
 //! `lambda_1 = 0.02 m`, `lambda_2 = 8000 N^3` (Sec. III), `kappa0 = 0`; the deviations'
-//! `lambda_1_rel`, `lambda_3`, `force_excess`, `activity_gate`.
+//! `lambda_1_rel`, `lambda_3`, `force_excess`, `activity_gate`, `f_min_retaught`.
 
 use nalgebra::{Matrix3, Vector3};
 use pa_graph_engine::{
@@ -136,6 +148,9 @@ pub struct AutomationLevelConfig {
     pub rearm: f64,
     /// A positive bracket is scaled by the largest of eq. (9)'s variance weights `p_bar`.
     pub activity_gate: bool,
+    /// `f_min` while the person teaches again after a takeover (kappa was 1, fell to `rearm`),
+    /// until kappa is 1 again (0: `f_min`).
+    pub f_min_retaught: f64,
 }
 
 /// The relative change of `Omega` from one of its periods to the next: the means of `Omega` over
@@ -232,6 +247,8 @@ pub struct AutomationLevel {
     omega: OmegaChange,
     /// The frequency term acts (the person teaches): from kappa <= `rearm` until kappa = 1.
     armed: bool,
+    /// Taught again after a takeover: kappa fell to `rearm` after it had been 1, and is not 1 yet.
+    retaught: bool,
 }
 
 impl AutomationLevel {
@@ -241,7 +258,7 @@ impl AutomationLevel {
         let kappa = kappa0.clamp(0.0, 1.0);
         let kappa_r = Self::rate(&cfg, kappa, 1.0);
         let armed = kappa < 1.0;
-        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega, armed }
+        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega, armed, retaught: false }
     }
 
     /// Takes this tick's fundamental frequency `Omega` (rad/s) for the `lambda_3` term.
@@ -314,7 +331,21 @@ impl AutomationLevel {
 
     /// `kappa_r` of eq. (4) for a level `kappa` and a bracket value `a`.
     pub fn rate(cfg: &AutomationLevelConfig, kappa: f64, a: f64) -> f64 {
-        (kappa / cfg.f_r + cfg.f_min) * a
+        Self::rate_with(cfg, cfg.f_min, kappa, a)
+    }
+
+    /// `kappa_r` of eq. (4) with the minimum rate factor `f_min` given.
+    fn rate_with(cfg: &AutomationLevelConfig, f_min: f64, kappa: f64, a: f64) -> f64 {
+        (kappa / cfg.f_r + f_min) * a
+    }
+
+    /// `f_min` of this step: `f_min_retaught` while taught again after a takeover.
+    fn f_min(&self) -> f64 {
+        if self.retaught && self.cfg.f_min_retaught > 0.0 {
+            self.cfg.f_min_retaught
+        } else {
+            self.cfg.f_min
+        }
     }
 
     /// Advances by `dt` (s) with the tracking error `p_tilde = p_d - p` (m), the
@@ -344,16 +375,18 @@ impl AutomationLevel {
         let a = if self.armed { Self::gated(&self.cfg, b, self.omega.rho()) } else { b };
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
-            let offset = self.cfg.f_r * self.cfg.f_min;
+            let offset = self.cfg.f_r * self.f_min();
             let next = (self.kappa + offset) * (a * dt / self.cfg.f_r).exp() - offset;
             self.kappa = next.clamp(0.0, 1.0); // eq. (3): saturation at 0 and 1
         }
         if self.kappa >= 1.0 {
             self.armed = false;
+            self.retaught = false;
         } else if self.kappa <= self.cfg.rearm {
+            self.retaught |= !self.armed;
             self.armed = true;
         }
-        self.kappa_r = Self::rate(&self.cfg, self.kappa, a);
+        self.kappa_r = Self::rate_with(&self.cfg, self.f_min(), self.kappa, a);
     }
 
     /// The automation level `kappa`.
@@ -416,6 +449,10 @@ params! {
         /// weights (input `p_bar`): kappa does not rise while no axis moves, the tool held still
         /// with nothing to learn (README: deviations). false: the printed form.
         activity_gate: bool = true, "";
+        /// f_min while the person teaches again after a takeover (kappa had reached 1 and fell
+        /// to rearm: a grab), until kappa is 1 again: 0.05 rises from 0 to 1 in ln(21) = 3.0 s
+        /// at a full bracket instead of ln(101) = 4.6 s (README: deviations). 0: f_min (printed form).
+        f_min_retaught: f64 = 0.05, "1/s";
         /// Interval at which Omega is sampled for its change per period.
         omega_sample: f64 = 0.01, "s";
         /// Longest period the change of Omega is measured over (the ring's length).
@@ -459,6 +496,7 @@ impl BlockKind for AutomationLevelBlock {
             omega_power: check::positive("omega_power", p.omega_power)?,
             rearm: check::in_range("rearm", p.rearm, 0.0, 1.0)?,
             activity_gate: p.activity_gate,
+            f_min_retaught: check::non_negative("f_min_retaught", p.f_min_retaught)?,
         };
         let kappa0 = check::in_range("kappa0", p.kappa0, 0.0, 1.0)?;
         let sample = check::positive("omega_sample", p.omega_sample)?;
@@ -524,6 +562,7 @@ mod tests {
             lambda_3: 0.0,
             force_excess: false,
             activity_gate: false,
+            f_min_retaught: 0.0,
             ..Default::default()
         }
     }
@@ -895,6 +934,43 @@ mod tests {
         assert!((plane_error(&task_frame(&n), &e) - expected).norm() < 1e-15);
     }
 
+    /// `f_min_retaught`: the first rise from 0 is the printed one (f_min); after kappa has been
+    /// 1 and a force took it to 0 (a grab), it rises from 0 like the analytic solution with
+    /// f_min_retaught, 1 after ln(21) s; a dent that stops above `rearm` recovers with f_min.
+    #[test]
+    fn a_grab_after_a_takeover_rises_with_f_min_retaught() {
+        let p = AutomationLevelParams { f_min_retaught: 0.05, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        h.run(3000).output();
+        assert!((h.f64("kappa") - analytic(0.0, 1.0, 1.0, 0.01, 3.0)).abs() < 1e-12, "first rise: f_min");
+        h.run(2000).output();
+        assert_eq!(h.f64("kappa"), 1.0);
+        h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0)).run(2500).output(); // the grab: kappa to 0
+        assert_eq!(h.f64("kappa"), 0.0);
+        h.set_vec3("F_h", Vector3::zeros());
+        let mut first_one = None;
+        for k in 1..=4000 {
+            h.tick().output();
+            let t = k as f64 * DT;
+            let kappa = h.f64("kappa");
+            if kappa < 1.0 {
+                assert!((kappa - analytic(0.0, 1.0, 1.0, 0.05, t)).abs() < 1e-12, "t={t}: {kappa}");
+            } else {
+                first_one.get_or_insert(t);
+            }
+        }
+        let first_one = first_one.unwrap_or(f64::NAN);
+        eprintln!("after a grab: kappa 1 at {first_one:.3} s (ln 21 = {:.3} s)", 21f64.ln());
+        assert!(first_one >= 21f64.ln() && first_one - 21f64.ln() < DT + 1e-9);
+        // A dent to about 0.6 (above rearm) recovers as printed.
+        h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0)).run(200).output();
+        h.set_vec3("F_h", Vector3::zeros());
+        let dented = h.f64("kappa");
+        assert!(dented > 0.5 && dented < 0.7, "dented to {dented}");
+        h.run(300).output();
+        assert!((h.f64("kappa") - analytic(dented, 1.0, 1.0, 0.01, 0.3)).abs() < 1e-12, "dented to {dented}");
+    }
+
     #[test]
     fn rejects_bad_parameters() {
         let ctx = BuildCtx::new(DT, ".");
@@ -909,6 +985,7 @@ mod tests {
             ("omega_sample", AutomationLevelParams { omega_sample: 0.0, ..Default::default() }),
             ("period_max", AutomationLevelParams { period_max: f64::NAN, ..Default::default() }),
             ("rearm", AutomationLevelParams { rearm: 1.5, ..Default::default() }),
+            ("f_min_retaught", AutomationLevelParams { f_min_retaught: -0.1, ..Default::default() }),
         ];
         for (name, p) in bad {
             let e = AutomationLevelBlock::build(p, &ctx).err().expect(name);
