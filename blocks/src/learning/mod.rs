@@ -4,6 +4,7 @@ use pa_graph_engine::Registry;
 
 pub mod afo_bank;
 pub mod basis;
+pub mod dmp_history;
 pub mod force_rbf;
 pub mod frequency_extractor;
 pub mod period_estimate;

@@ -75,6 +75,40 @@
 //! towards it for the first second of every demonstration (the figure-4 path drew a line
 //! towards (0, 0)) and the weights had to carry that offset.
 //!
+//! # Reproduction from completed visits (a deviation: the printed eq. (10) mixes the weights as they are)
+//! While learning, eq. (13)'s memory of a third of a period refits each kernel from its current
+//! visit, and the learning step (0.1 s behind the phase, the filter's half window) is still
+//! inside the kernels just behind the reproduced phase: eq. (10) mixed their half-refitted weights
+//! (a weighted mean of the first part of their visit only, a phase lag) and `p_d` deformed there
+//! (the figure-8 below: 5.4 mm RMS while learning, 1.5 mm frozen). With `complete_visits` (the
+//! default) eq. (10) mixes `shown`: each kernel's weights as its last completed visit left them,
+//! copied from the RLS whenever the learning step's activation of the kernel is below
+//! [`VISIT_EDGE`] (0.01, about 3 standard deviations past its centre). The RLS itself, eqs.
+//! (12)-(14), is unchanged. Measured after the envelope's grabs (`periods2`: in eq. (4)'s bracket
+//! the tracking error `e / lambda_1` while kappa rose from 0 fell from 0.2-0.35 to 0.03-0.1, and
+//! the bracket rose from 0.7-0.8 to 0.9-0.96): `grab60_figure8_T3.0` 4.35 -> 3.73 periods to
+//! kappa 0.99. `complete_visits = false` is the printed form.
+//!
+//! # Replay after a phase slip (a deviation: not in the paper)
+//! The weights hold the demonstration along the phase `Phi`, which integrates `Omega`. When
+//! `Omega` changes (after a grab eq. (9)'s or `reseeded_frequency`'s estimate moved 10-30 % within
+//! a period and then settled), the last period was laid on the phase at the old rate, eq. (10)
+//! replays it stretched, `|p_d - p|` stays at 2-6 lambda_1 and eq. (4)'s bracket negative for
+//! another period after `Omega` is right (measured: `e` 25-30 mm, then 4-7, 0.75-1 period after
+//! `Omega` settled). So each learning step keeps its smoothed `[p, pd, pdd]`, its phase and its
+//! gate `1 - kappa` ([`super::dmp_history`], `replay_period_max` = 8 s of them, allocated at build).
+//! If over the last period `T = 2 pi / Omega` of samples the phase advanced by more than
+//! `replay` (0.01) periods more or less than `Omega T`, that period's samples are given the phases
+//! the current `Omega` gives them back from the newest sample and learned again in order (eqs.
+//! (12)-(15) with this `Omega`, their own gates), then every kernel is shown. A steady `Omega`,
+//! right or wrong, never replays (the phase advanced exactly `Omega T`); a replay costs one period
+//! of RLS steps in one tick (about 3000-6000, no allocation), and it happens only while learning
+//! (`kappa < 1`) after a change of `Omega`. Nothing here makes `p_d` follow `p` with a wrong
+//! `Omega`: the replay stretches the last period by the current `Omega`, so only a right `Omega`
+//! makes `p_d(t) ~ p(t - T)` of the person's period `T`. Measured (envelope, with completed
+//! visits): first demonstrations 5.47 -> 4.74 periods, grabs `grab60_ellipse_T3.5` 4.60 -> 3.44,
+//! `wipe` 3.73 -> 3.33 (README: deviations). `replay = 0` is the printed form.
+//!
 //! # The RLS is not what is slow after a grab (measured)
 //! Eq. (13) runs at `kappa = 1` too (only the error (14) is gated), so `P_j` stays at its
 //! periodic steady state however long the task ran alone: just before a kernel's visit
@@ -90,7 +124,8 @@
 //!   deforms there: a 0.15 x 0.075 m figure-8 at 0.25 Hz is tracked to 5.4 mm RMS
 //!   while learning and 1.5 mm once frozen (1.1 mm while learning at 0.4 Hz, 1.2 mm
 //!   with `lambda = 0.9999`). When `kappa` jumps to 1 the kernels then being visited
-//!   keep that mid-visit fit, which is most of the frozen error near that phase.
+//!   keep that mid-visit fit, which is most of the frozen error near that phase (printed
+//!   form; with `complete_visits` eq. (10) keeps showing their last completed visit).
 //! - With `0 < kappa < 1` held, eq. (14) scales the gain while eq. (13) still
 //!   accumulates information at the full rate, so each weight settles on a mean
 //!   weighted toward the start of its kernel's visit (a phase lag). Ramping `kappa`
@@ -123,8 +158,12 @@
 //! | `omega_min` | 0.1 | rad/s | slowest `Omega` that is learned from |
 //! | `max_step` | 0.001 | s | longest integration sub-step |
 //! | `latch_g` | true | | the anchor `g` held from the first step out of `hold` (above) |
+//! | `complete_visits` | true | | eq. (10) mixes each kernel's weights from its last completed visit (above) |
+//! | `replay` | 0.01 | 1 | phase slip over a period, in periods, above which the period is learned again (0: never) |
+//! | `replay_period_max` | 8 | s | longest period the replay keeps samples of |
 
-use super::basis::{CachedBasis, KernelRls, PeriodicBasis};
+use super::basis::{normalized_mix, CachedBasis, KernelRls, PeriodicBasis};
+use super::dmp_history::{LearnHistory, LearnSample};
 use super::savgol::SavitzkyGolay;
 use pa_graph_engine::limits;
 use pa_graph_engine::{
@@ -159,7 +198,18 @@ pub struct DmpConfig {
     pub omega_ref: f64,
     /// The anchor `g` is `p` at the first step out of `hold`, then held (the input unread).
     pub latch_g: bool,
+    /// Eq. (10) reproduces each kernel's weight from its last completed visit (module docs).
+    pub complete_visits: bool,
+    /// Phase slip over the last period, in periods, above which that period is replayed at
+    /// the current `Omega` (0: never).
+    pub replay: f64,
+    /// Learning samples kept for the replay (ticks; the longest period replayed).
+    pub history: usize,
 }
+
+/// A kernel's visit by the learning step is complete once its activation at the learning
+/// phase is below this (about 3 standard deviations past its centre).
+pub const VISIT_EDGE: f64 = 0.01;
 
 /// The DMP state integrated by eqs. (10)-(11): `[Phi, z (3), p_d (3)]`.
 type State = [f64; 7];
@@ -175,6 +225,13 @@ pub struct PeriodicDmp {
     /// step does not evict the stages').
     learn_basis: CachedBasis,
     rls: KernelRls,
+    /// The weights eq. (10) reproduces (axis-major, as the RLS's): with `complete_visits`,
+    /// each kernel's RLS weights as its last completed visit left them; else unused.
+    shown: Vec<f64>,
+    /// The learning samples of the last `history` ticks (for the replay).
+    hist: LearnHistory,
+    /// Replays done (for inspection and tests).
+    replays: u64,
     sg: SavitzkyGolay,
     x: State,
     omega: f64,
@@ -193,10 +250,10 @@ pub struct PeriodicDmp {
 }
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
-fn deriv(cfg: &DmpConfig, basis: &mut CachedBasis, rls: &KernelRls, omega: f64, g: &[f64], x: &State) -> State {
+fn deriv(cfg: &DmpConfig, basis: &mut CachedBasis, w: &[f64], omega: f64, g: &[f64], x: &State) -> State {
     let psi = basis.eval(x[0]);
     let mut f = [0.0; 3];
-    rls.predict(psi, &mut f);
+    normalized_mix(psi, w, &mut f);
     let mut dx = [0.0; 7];
     dx[0] = omega;
     for i in 0..3 {
@@ -217,6 +274,9 @@ impl PeriodicDmp {
             basis: CachedBasis::new(PeriodicBasis::new(cfg.n, cfg.h)),
             learn_basis: CachedBasis::new(PeriodicBasis::new(cfg.n, cfg.h)),
             rls: KernelRls::new(3, cfg.n, cfg.lambda, cfg.rls_p0),
+            shown: vec![0.0; 3 * cfg.n],
+            hist: LearnHistory::new(if cfg.replay > 0.0 { cfg.history } else { 1 }),
+            replays: 0,
             sg,
             x: [0.0; 7],
             omega: 0.0,
@@ -245,6 +305,7 @@ impl PeriodicDmp {
         }
         if hold {
             self.valid = 0;
+            self.hist.clear();
             return;
         }
         let omega = if omega > 0.0 && omega.is_finite() { omega } else { 0.0 };
@@ -271,20 +332,18 @@ impl PeriodicDmp {
         let centre = (self.head + self.sg.half_width()) % len;
         let (phi_c, omega_c) = (self.ring_phi[centre], self.ring_omega[centre]);
         if omega_c < self.cfg.omega_min {
+            self.hist.clear();
             return;
         }
         let gate = 1.0 - kappa.clamp(0.0, 1.0);
-        let (a_y, beta_y) = (self.cfg.a_y, self.cfg.beta_y);
         let mut f_s = [0.0; 3];
+        let mut pva = [[0.0; 3]; 3];
         if gate > 0.0 {
             // With gate 0 (kappa = 1) the update leaves the weights alone, so the
             // target (and its filter, 201 x 9 products) is not needed.
             let [rx, ry, rz] = &self.ring_p;
-            let filtered = self.sg.apply3([rx, ry, rz], self.head);
-            for (i, (f, [ps, vs, acc])) in f_s.iter_mut().zip(filtered).enumerate() {
-                *f = acc / (omega_c * omega_c) - a_y * (beta_y * (g[i] - ps) - vs / omega_c);
-                // eq. (15)
-            }
+            pva = self.sg.apply3([rx, ry, rz], self.head);
+            f_s = target(&self.cfg, &pva, g, omega_c);
         }
         if self.cfg.omega_ref > 0.0 && self.lambda_omega != Some(omega_c) {
             // The memory in periods, not in ticks: lambda^(Omega / omega_ref) per tick
@@ -292,8 +351,78 @@ impl PeriodicDmp {
             self.rls.set_lambda(self.cfg.lambda.powf(omega_c / self.cfg.omega_ref));
             self.lambda_omega = Some(omega_c);
         }
+        let mut replayed = false;
+        if self.cfg.replay > 0.0 {
+            let theta = match self.hist.is_empty() {
+                true => phi_c,
+                false => {
+                    let last = self.hist.get(0).theta;
+                    last + (phi_c - last.rem_euclid(TAU)).rem_euclid(TAU)
+                }
+            };
+            self.hist.push(LearnSample { pva, theta, gate });
+            if gate > 0.0 {
+                replayed = self.replay_if_slipped(omega_c, g);
+            }
+        }
         let psi = self.learn_basis.eval(phi_c);
         self.rls.update(psi, &f_s, gate); // eqs. (12)-(14)
+        if self.cfg.complete_visits && gate > 0.0 {
+            // Publish the kernels the learning step is not visiting (module docs); after a
+            // replay all of them (the old visits were learned at the slipped phase).
+            let (n, w) = (self.cfg.n, self.rls.weights());
+            for (j, &psi_j) in psi.iter().enumerate() {
+                if replayed || psi_j < VISIT_EDGE {
+                    for i in 0..3 {
+                        self.shown[i * n + j] = w[i * n + j];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The replay after a phase slip (module docs): if over the last period `2 pi / Omega`
+    /// of learning samples the phase advanced by more than `replay` periods more or less than
+    /// `Omega` does in that time, the samples of that period (but the newest, learned next)
+    /// are given the phases `Omega` gives them back from the newest and learned again in
+    /// order, their targets (15) formed with this `Omega`. True if it replayed.
+    fn replay_if_slipped(&mut self, omega: f64, g: &[f64]) -> bool {
+        let dt = self.cfg.dt;
+        let ticks = (TAU / (omega * dt)).round();
+        if !(ticks >= 1.0 && ticks < self.hist.len() as f64) {
+            return false; // less than a period learned since the last gap
+        }
+        let ticks = ticks as usize;
+        let newest = self.hist.get(0).theta;
+        let slip = newest - self.hist.get(ticks).theta - omega * ticks as f64 * dt;
+        if slip.abs() <= self.cfg.replay * TAU {
+            return false;
+        }
+        for age in 1..self.hist.len() {
+            self.hist.get_mut(age).theta = newest - omega * age as f64 * dt;
+        }
+        for age in (1..ticks).rev() {
+            let s = *self.hist.get(age);
+            let f_s = if s.gate > 0.0 { target(&self.cfg, &s.pva, g, omega) } else { [0.0; 3] };
+            let psi = self.learn_basis.eval(s.theta.rem_euclid(TAU));
+            self.rls.update(psi, &f_s, s.gate); // eqs. (12)-(14)
+        }
+        self.replays += 1;
+        true
+    }
+
+    /// Replays done so far (a phase slip over a period above `replay`, module docs).
+    pub fn replays(&self) -> u64 {
+        self.replays
+    }
+
+    /// The weights eq. (10) reproduces: the completed visits' or the RLS's own.
+    fn reproduced(&self) -> &[f64] {
+        if self.cfg.complete_visits {
+            &self.shown
+        } else {
+            self.rls.weights()
+        }
     }
 
     /// RK4 of the phase and eqs. (10)-(11) over `dt`. The phase, whose derivative
@@ -306,13 +435,14 @@ impl PeriodicDmp {
         }
         let n_sub = (dt / self.cfg.max_step).ceil().max(1.0) as usize;
         let h = dt / n_sub as f64;
-        let (cfg, basis, rls) = (&self.cfg, &mut self.basis, &self.rls);
+        let w = if self.cfg.complete_visits { &self.shown[..] } else { self.rls.weights() };
+        let (cfg, basis) = (&self.cfg, &mut self.basis);
         let mut x = self.x;
         for _ in 0..n_sub {
-            let k1 = deriv(cfg, basis, rls, omega, g, &x);
-            let k2 = deriv(cfg, basis, rls, omega, g, &add(&x, &k1, 0.5 * h));
-            let k3 = deriv(cfg, basis, rls, omega, g, &add(&x, &k2, 0.5 * h));
-            let k4 = deriv(cfg, basis, rls, omega, g, &add(&x, &k3, h));
+            let k1 = deriv(cfg, basis, w, omega, g, &x);
+            let k2 = deriv(cfg, basis, w, omega, g, &add(&x, &k1, 0.5 * h));
+            let k3 = deriv(cfg, basis, w, omega, g, &add(&x, &k2, 0.5 * h));
+            let k4 = deriv(cfg, basis, w, omega, g, &add(&x, &k3, h));
             let phi_end = x[0] + h * k3[0]; // the last stage's phase
             for j in 1..7 {
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
@@ -343,7 +473,7 @@ impl PeriodicDmp {
         let mut psi = vec![0.0; self.cfg.n];
         self.basis.basis().eval(phi, &mut psi);
         let mut f = [0.0; 3];
-        self.rls.predict(&psi, &mut f);
+        normalized_mix(&psi, self.reproduced(), &mut f);
         f
     }
 
@@ -351,6 +481,17 @@ impl PeriodicDmp {
     pub fn weights(&self) -> &[f64] {
         self.rls.weights()
     }
+}
+
+/// Eq. (15)'s target `f_s = pdd / Omega^2 - a_y (beta_y (g - p) - pd / Omega)` from the smoothed
+/// `[p, pd, pdd]` of each axis.
+fn target(cfg: &DmpConfig, pva: &[[f64; 3]; 3], g: &[f64], omega: f64) -> [f64; 3] {
+    let mut f_s = [0.0; 3];
+    for (i, (f, [ps, vs, acc])) in f_s.iter_mut().zip(pva).enumerate() {
+        *f = acc / (omega * omega) - cfg.a_y * (cfg.beta_y * (g[i] - ps) - vs / omega);
+        // eq. (15)
+    }
+    f_s
 }
 
 fn add(x: &State, k: &State, h: f64) -> State {
@@ -392,6 +533,15 @@ params! {
         /// The anchor `g` of eqs. (10), (15) is the demonstrated position `p` at the first step
         /// out of `hold` and is then held (module docs); false: the input `g` at every tick.
         latch_g: bool = true, "";
+        /// Eq. (10) reproduces each kernel's weight as its last completed visit by the
+        /// learning step left it, not mid-visit (module docs); false: the RLS's weights as
+        /// they are (printed form).
+        complete_visits: bool = true, "";
+        /// The last period is learned again at the current `Omega` when the phase slipped by
+        /// more than this many periods over it (module docs); 0: never (printed form).
+        replay: f64 = 0.01, "1";
+        /// Longest period the replay keeps the learning samples of.
+        replay_period_max: f64 = 8.0, "s";
     }
 }
 
@@ -445,6 +595,11 @@ impl BlockKind for PeriodicDmpBlock {
             max_step: p.max_step,
             omega_ref: check::non_negative("omega_ref", p.omega_ref)?,
             latch_g: p.latch_g,
+            complete_visits: p.complete_visits,
+            replay: check::non_negative("replay", p.replay)?,
+            history: (check::in_range("replay_period_max", p.replay_period_max, ctx.dt, 120.0)? / ctx.dt).ceil()
+                as usize
+                + 1,
         };
         let core = PeriodicDmp::new(cfg).ok_or_else(|| ParamError::new("filter_window", "filter design failed"))?;
         Ok(Self { core })
@@ -735,5 +890,73 @@ mod tests {
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("filter_window"));
         let e = PeriodicDmpBlock::build(PeriodicDmpParams { n: 0, ..Default::default() }, &ctx);
         assert_eq!(e.err().and_then(|e| e.param).as_deref(), Some("n"));
+    }
+
+    /// RMS of |p_d - p| over the fifth period of a 4 s figure-8 learned at kappa = 0 throughout
+    /// (h = 150 as fig2.yaml; no replay: Omega is right and steady).
+    fn error_while_learning(complete_visits: bool) -> f64 {
+        let p = PeriodicDmpParams { h: 150.0, complete_visits, replay: 0.0, ..Default::default() };
+        let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
+        let w = TAU / 4.0;
+        let demo = |t: f64| Vector3::new(G[0] + 0.15 * (w * t).sin(), G[1] + 0.075 * (2.0 * w * t).sin(), G[2]);
+        let (mut sum, mut n) = (0.0, 0);
+        for k in 0..20_000u64 {
+            let t = k as f64 * DT;
+            c.step(DT, w, demo(t).as_slice(), &G, 0.0, false);
+            if t >= 16.0 {
+                sum += (Vector3::from(c.p_d()) - demo(t + DT)).norm_squared();
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn completed_visits_keep_the_half_refitted_kernels_out_of_the_path() {
+        let shown = error_while_learning(true);
+        let printed = error_while_learning(false);
+        eprintln!(
+            "DMP figure-8 while learning: RMS {:.2} mm completed visits, {:.2} mm printed",
+            shown * 1e3,
+            printed * 1e3
+        );
+        assert!(shown < 0.5 * printed, "completed visits {shown} against printed {printed}");
+    }
+
+    /// Three periods of the circle learned with Omega 15 % low, then Omega right: the RMS of
+    /// |p_d - p| over the period that follows, and the replays before and after the correction.
+    fn after_an_omega_correction(replay: f64) -> (f64, u64, u64) {
+        let p = PeriodicDmpParams { replay, ..Default::default() };
+        let mut c = PeriodicDmpBlock::build(p, &BuildCtx::new(DT, ".")).map(|b| b.core).unwrap();
+        let period = TAU / W;
+        run(&mut c, 0.0, 3.0 * period, 0.85 * W, circle, 0.0, false);
+        let before = c.replays();
+        let (mut sum, mut n) = (0.0, 0);
+        let mut k = (3.0 * period / DT).round() as u64;
+        while (k as f64) * DT < 4.5 * period {
+            let t = k as f64 * DT;
+            c.step(DT, W, circle(t).as_slice(), &G, 0.0, false);
+            if t >= 3.5 * period {
+                sum += (Vector3::from(c.p_d()) - circle(t + DT)).norm_squared();
+                n += 1;
+            }
+            k += 1;
+        }
+        ((sum / n as f64).sqrt(), before, c.replays() - before)
+    }
+
+    #[test]
+    fn a_phase_slip_replays_the_last_period_once_and_a_steady_omega_never() {
+        let (replayed, before, after) = after_an_omega_correction(0.01);
+        let (printed, _, none) = after_an_omega_correction(0.0);
+        eprintln!(
+            "DMP after Omega corrected by 15 %: RMS {:.2} mm with {after} replay(s), {:.2} mm without",
+            replayed * 1e3,
+            printed * 1e3
+        );
+        assert_eq!(before, 0, "a steady (wrong) Omega replayed");
+        assert!((1..=2).contains(&after), "{after} replays after one correction");
+        assert_eq!(none, 0);
+        assert!(replayed < 0.3 * printed, "replayed {replayed} against {printed}");
     }
 }
