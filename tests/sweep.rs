@@ -210,8 +210,10 @@ fn envelope_ci_subset_passes() {
 /// Names of the CI subset: one or two per class that passes (README, "Sweeps"; the `grab` one
 /// passes since eq. (9)'s Omega is corrected after a grab, `reseeded_frequency`). The noise ones: F/T noise and tremor together, and F/T noise through the
 /// pause (they failed `kappa_before_demo` until the person felt a low-passed force and eq. (4)
-/// rose only with a pattern and the DMP's anchor stopped following the still tool).
-const CI_SUBSET: [&str; 16] = [
+/// rose only with a pattern and the DMP's anchor stopped following the still tool). The two
+/// `crossed` ones failed until the contact thresholds were under 2 N (the window's 2 N
+/// figure-8 never made contact) and the first pattern's Omega was corrected by its extrema.
+const CI_SUBSET: [&str; 18] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -228,4 +230,6 @@ const CI_SUBSET: [&str; 16] = [
     "noise_both_seed4",
     "noise_pause_ft0.5_seed2",
     "grab40_figure8_T4.0",
+    "cross_window_x_figure8_2N_T5",
+    "cross_figure8_3cm_T6",
 ];

@@ -297,3 +297,95 @@ groups:
     set:
       - "surface.schedule=[]"   # wipe.yaml turns the surface at 82 s (its pause); no pause here
       - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P}, size: {S}, period: {T2}, force: 10.0, {until}}, {alone}]"
+
+  # --- crossed: the factors above two or three at a time, at values none of the groups above
+  # uses (other seeds, sizes, periods, forces, axes), so that a fix that only holds where it was
+  # measured shows here ---
+  - class: crossed
+    name: "cross_{tag}"
+    period: "{T}"
+    duration: 70.0
+    criteria: [first_demo, posture]
+    cases:
+      - {tag: tilt_x20_figure8_5N, n: "[0, 0.34202, -0.93969]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.10, 0.08]", T: 4.0, F: 5.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: tilt_xy30_ellipse12_T5, n: "[-0.35355, 0.35355, -0.86603]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.12, 0.06]", T: 5.0, F: 10.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: tilt_ny20_circle6_noise_seed21, n: "[0.34202, 0, -0.93969]", pt: "[0.55, 0.0, 0.30]", P: circle, S: "0.06", T: 3.5, F: 8.0, ft: 0.4, tr: 0.5, seed: 21}
+      - {tag: window_x_ellipse_noise_seed7, n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]", P: ellipse, S: "[0.10, 0.06]", T: 3.0, F: 10.0, ft: 0.5, tr: 0.0, seed: 7}
+      - {tag: window_x_figure8_2N_T5, n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]", P: figure8, S: "[0.10, 0.08]", T: 5.0, F: 2.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: door_y_figure8_15N_T3, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: figure8, S: "[0.10, 0.08]", T: 3.0, F: 15.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: door_y_circle10_tremor_seed9, n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: circle, S: "0.10", T: 4.0, F: 10.0, ft: 0.0, tr: 1.0, seed: 9}
+      - {tag: table_low_figure8_T5, n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: figure8, S: "[0.10, 0.08]", T: 5.0, F: 10.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: circle12_T2, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: "0.12", T: 2.0, F: 10.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_3cm_T6, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.04, 0.03]", T: 6.0, F: 10.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: ellipse3cm_T2, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.05, 0.03]", T: 2.0, F: 10.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: circle5_T6_2N, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: "0.05", T: 6.0, F: 2.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_T2.5_20N, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.10, 0.08]", T: 2.5, F: 20.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: ellipse_T5_2N_noise_seed5, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.10, 0.05]", T: 5.0, F: 2.0, ft: 0.3, tr: 0.0, seed: 5}
+      - {tag: figure8_noise_seed11, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.10, 0.08]", T: 4.0, F: 10.0, ft: 0.5, tr: 1.0, seed: 11}
+      - {tag: figure8_noise_seed12, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.10, 0.08]", T: 4.0, F: 10.0, ft: 0.5, tr: 1.0, seed: 12}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {alone}]"
+  - class: crossed
+    name: "cross_pause_{tag}"
+    period: "{T}"
+    duration: 90.0
+    criteria: [first_demo, pause, posture]
+    cases:
+      - {tag: ellipse_5N_ym30_noise_seed5, n: "[0, 0, -1]", P: ellipse, S: "[0.10, 0.05]", T: 3.5, F: 5.0, axis: "[0, 1, 0]", deg: -30, ft: 0.3, tr: 0.0, seed: 5}
+      - {tag: figure8_T3_15N_xy40, n: "[0, 0, -1]", P: figure8, S: "[0.10, 0.08]", T: 3.0, F: 15.0, axis: "[1, 1, 0]", deg: 40, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: circle12_yz35_tremor_seed9, n: "[0, 0, -1]", P: circle, S: "0.12", T: 3.0, F: 10.0, axis: "[0, 1, 1]", deg: 35, ft: 0.0, tr: 1.0, seed: 9}
+      - {tag: tilt_x20_circle_x20, n: "[0, 0.34202, -0.93969]", P: circle, S: "0.08", T: 3.0, F: 10.0, axis: "[1, 0, 0]", deg: 20, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: circle3_5N_diag30, n: "[0, 0, -1]", P: circle, S: "0.03", T: 3.0, F: 5.0, axis: "[1, -1, 1]", deg: 30, ft: 0.0, tr: 0.0, seed: 1}
+    set:
+      - "surface.normal={n}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "surface.schedule=[{at: 59.0, axis: {axis}, angle_deg: {deg}}]"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {pause}]"
+  - class: crossed
+    name: "cross_turn_{tag}"
+    diagram: ../rotating_surface.yaml
+    period: 3.0
+    duration: 60.0
+    criteria: [turning, posture]
+    cases:
+      - {tag: xmy2, axis: "[1, -1, 0]", deg: 30, ft: 0.0, seed: 1}
+      - {tag: ym1.5_noise_seed8, axis: "[0, 1, 0]", deg: -22.5, ft: 0.3, seed: 8}
+    set:
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "surface.schedule=[{from: 35.0, to: 50.0, axis: {axis}, angle_deg: {deg}}]"
+  - class: crossed
+    name: "cross_grab{G}_{tag}"
+    period: 3.0
+    period2: "{T2}"
+    duration: 85.0
+    criteria: [first_demo, grab, posture]
+    cases:
+      - {G: 50, tag: circle_T2.5, P: circle, S: "0.08", T2: 2.5, ft: 0.0, seed: 1}
+      - {G: 40, tag: ellipse12_T5, P: ellipse, S: "[0.12, 0.06]", T2: 5.0, ft: 0.0, seed: 1}
+      - {G: 60, tag: figure8_12cm_T3.5, P: figure8, S: "[0.12, 0.10]", T2: 3.5, ft: 0.0, seed: 1}
+      - {G: 40, tag: figure8_T4_noise_seed13, P: figure8, S: "[0.10, 0.08]", T2: 4.0, ft: 0.5, seed: 13}
+    set:
+      - "surface.schedule=[]"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P}, size: {S}, period: {T2}, force: 10.0, {until}}, {alone}]"
+  - class: crossed
+    name: "cross_person_{tag}"
+    period: "{T}"
+    duration: 80.0
+    criteria: [first_demo, posture]
+    cases:
+      - {tag: hold_still_10s_figure8, P: figure8, S: "[0.10, 0.08]", T: 4.0, pre: "{do: grab, force: 1.0, duration: 10.0}, ", k: 0.99, h: 1.0}
+      - {tag: let_go_at_kappa0.6_ellipse_T4, P: ellipse, S: "[0.10, 0.05]", T: 4.0, pre: "", k: 0.6, h: 0.5}
+    set:
+      - "operator.script=[{do: approach}, {pre}{do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, until_kappa: {k}, hold_time: {h}, max_duration: 45.0}, {alone}]"

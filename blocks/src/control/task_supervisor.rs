@@ -5,8 +5,8 @@
 //! # State machine
 //! - **run** (`mode` 0): `p_ref = p_d`, `v_ref = v_d`, `F_ref = F_d`, `hold = false`; with
 //!   `learn_in_contact`, `hold = true` until the tool first touches the surface
-//!   (`|F_c'| >= touch_force`, latched; not the debounced `contact`, which a 2 N demonstration
-//!   under the detector's 3 N never sets; `F_c'` is `F_c` low-passed with `touch_tau`, 0.05 s:
+//!   (`|F_c'| >= touch_force`, latched; not the debounced `contact`, which a weak demonstration
+//!   may set late or, under its `contact_on`, never; `F_c'` is `F_c` low-passed with `touch_tau`, 0.05 s:
 //!   the raw `|F_c| >= 1 N` was passed in the air by 0.5 N of F/T noise, 0.5 s into the
 //!   approach, and learning started there): the person's
 //!   approach to the surface is not part of the demonstration (not in the paper). Learned, a

@@ -75,7 +75,9 @@
 //!
 //! # Parameters
 //! See [`NormalEstimatorParams`]: `gamma_n = 60`, `beta_n = 1` (Sec. III),
-//! `contact_on = 3 N`, `contact_off = 1 N`, `debounce = 0.01 s`,
+//! `contact_on = 1 N`, `contact_off = 0.5 N` (not in the paper: between the low-passed
+//! noise floor, about 0.1 N at 0.5 N of F/T noise per axis, and the smallest demonstrated
+//! force, 2 N; README: deviations), `debounce = 0.01 s`,
 //! `n_init = [0, 0, -1]`.
 
 use super::rotation::{min_rotation, task_frame};
@@ -173,7 +175,7 @@ impl NormalEstimator {
     /// Contact hysteresis and debounce; (re-)initialises `n_c` and `L_n` at a new contact.
     fn detect_contact(&mut self, f_c: &Vector3<f64>, dt: f64) {
         // The thresholds see the force low-passed (exact first-order discretisation): with
-        // 0.3-0.5 N of sensor noise per axis the raw |F_c| stays above contact_off = 1 N
+        // 0.3-0.5 N of sensor noise per axis the raw |F_c| stays above a contact_off of 1 N
         // after a lift-off, and the loss of contact was never seen (issue #9, class 2).
         if self.cfg.force_tau > 0.0 {
             if f_c.iter().all(|x| x.is_finite()) {
@@ -299,9 +301,9 @@ params! {
         /// Forgetting rate beta_n of eq. (2) (paper Sec. III: 1).
         beta_n: f64 = 1.0, "1/s";
         /// Contact is detected once |F_c| >= contact_on (for `debounce` seconds).
-        contact_on: f64 = 3.0, "N";
+        contact_on: f64 = 1.0, "N";
         /// Contact is lost once |F_c| < contact_off (for `debounce` seconds); < contact_on.
-        contact_off: f64 = 1.0, "N";
+        contact_off: f64 = 0.5, "N";
         /// Time a threshold must stay crossed before the contact state changes;
         /// the initial normal is the mean force over the second half of this window.
         debounce: f64 = 0.01, "s";
@@ -775,27 +777,27 @@ mod tests {
         let mut h = Harness::with_defaults::<NormalEstimatorBlock>(DT);
         // Between the thresholds: never on.
         for _ in 0..100 {
-            tick(&mut h, Vector3::zeros(), -2.0 * n, 0.0);
+            tick(&mut h, Vector3::zeros(), -0.75 * n, 0.0);
         }
         h.output();
         assert!(!h.bool("contact"));
         // Above `contact_on` for 9 ms (< debounce): still off.
         for _ in 0..9 {
-            tick(&mut h, Vector3::zeros(), -5.0 * n, 0.0);
+            tick(&mut h, Vector3::zeros(), -1.5 * n, 0.0);
         }
-        tick(&mut h, Vector3::zeros(), -2.0 * n, 0.0);
+        tick(&mut h, Vector3::zeros(), -0.75 * n, 0.0);
         h.output();
         assert!(!h.bool("contact"));
         // 10 ticks (10 ms) above: on.
-        assert_eq!(make_contact(&mut h, -5.0 * n, 0.0), 10);
+        assert_eq!(make_contact(&mut h, -1.5 * n, 0.0), 10);
         // Between thresholds: stays on; below `contact_off` for 5 ms: stays on.
         for _ in 0..50 {
-            tick(&mut h, Vector3::zeros(), -2.0 * n, 0.0);
+            tick(&mut h, Vector3::zeros(), -0.75 * n, 0.0);
         }
         for _ in 0..5 {
-            tick(&mut h, Vector3::zeros(), -0.5 * n, 0.0);
+            tick(&mut h, Vector3::zeros(), -0.25 * n, 0.0);
         }
-        tick(&mut h, Vector3::zeros(), -2.0 * n, 0.0);
+        tick(&mut h, Vector3::zeros(), -0.75 * n, 0.0);
         h.output();
         assert!(h.bool("contact"));
         for _ in 0..10 {

@@ -92,9 +92,9 @@ params! {
         /// Least spread (second eigenvalue of the points' covariance) for a fit.
         min_spread: f64 = 1e-5, "m^2";
         /// Contact is detected once |F_c| >= contact_on (for `debounce` seconds).
-        contact_on: f64 = 3.0, "N";
+        contact_on: f64 = 1.0, "N";
         /// Contact is lost once |F_c| < contact_off (for `debounce` seconds).
-        contact_off: f64 = 1.0, "N";
+        contact_off: f64 = 0.5, "N";
         /// Time a threshold must stay crossed before the contact state changes.
         debounce: f64 = 0.01, "s";
         /// Time constant of the low-pass on `F_c` the contact thresholds see (0: none), as

@@ -15,7 +15,12 @@
 //! - Each axis of `p` also feeds an [`ExtremaPeriod`] (its period from the times of its
 //!   extrema, `period_estimate`), sampled when `frequency_extractor` samples (`kappa <
 //!   freeze_above`, not `hold`).
-//! - Armed once kappa has reached `freeze_above` (a pattern was taken over). A pattern
+//! - The first demonstration is a pattern change from nothing: the estimate may take over
+//!   from the start (`first_pattern`, true). Measured on the envelope's slow, small patterns:
+//!   a 4 x 3 cm figure-8 at 6 s and a 5 cm circle at 6 s pressed with 2 N were taken over
+//!   (kappa 0.99 after 3.3-4.1 periods) with eq. (9)'s Omega 3.4-3.6 % off, the oscillators
+//!   still settling from their 1.885 rad/s start (README: deviations).
+//! - Armed again once kappa has reached `freeze_above` (a pattern was taken over). A pattern
 //!   change is kappa falling to `rearm` (0.1) after that: the estimators are reset (the old
 //!   pattern's extrema forgotten) and the estimate may take over.
 //! - Once every axis that eq. (9) weighs (sigmoid weight at least half the largest) has a
@@ -77,6 +82,9 @@ params! {
         reseed: bool = true, "";
         /// kappa at or below this after a takeover is a pattern change (a grab).
         rearm: f64 = 0.1, "1";
+        /// The first demonstration is a pattern change too: the estimate may correct Omega
+        /// from the start (false: only after a takeover and a grab).
+        first_pattern: bool = true, "";
         /// Hysteresis of the extrema, relative to the axis's last swing.
         band_rel: f64 = 0.3, "1";
         /// Smallest hysteresis of the extrema: an axis swinging less has no estimate.
@@ -150,12 +158,13 @@ impl BlockKind for ReseededFrequencyBlock {
         check::non_negative("agree_half", p.agree_half)?;
         check::non_negative("handback", p.handback)?;
         let axis = ExtremaPeriod::new(p.band_rel, p.band_floor, p.agree, p.agree_half);
+        let relock = p.first_pattern;
         Ok(Self {
             inner,
             axes: [axis.clone(), axis.clone(), axis],
             p,
             armed: false,
-            relock: false,
+            relock,
             using: false,
             mix: [0.0; 3],
             omega_est: 0.0,
@@ -427,10 +436,11 @@ mod tests {
     }
 
     #[test]
-    fn before_any_takeover_it_is_eq_9() {
-        // The first demonstration is the paper's method: never corrected.
+    fn without_first_pattern_the_first_demonstration_is_eq_9() {
+        // `first_pattern: false`: the first demonstration is the paper's method, never corrected.
         let dt = 0.001;
-        let mut a = Harness::with_defaults::<ReseededFrequencyBlock>(dt);
+        let p = ReseededFrequencyParams { first_pattern: false, ..Default::default() };
+        let mut a = Harness::with_params::<ReseededFrequencyBlock>(p, dt);
         let mut b = Harness::with_defaults::<FrequencyExtractorBlock>(dt);
         let mut afo = bank();
         for k in 0..20_000 {
@@ -444,5 +454,36 @@ mod tests {
             assert_eq!(a.f64("Omega"), b.f64("Omega"));
             assert!(!a.bool("reseeded"));
         }
+    }
+
+    /// The first demonstration of a slow, small pattern (a 5 cm circle at 6 s, the oscillators
+    /// started at their 1.885 rad/s): from 2.5 periods on the corrected Omega is within 1 % of
+    /// the pattern's, while eq. (9) on the oscillators alone is still further off at that time.
+    #[test]
+    fn the_first_pattern_is_corrected_from_its_extrema() {
+        let dt = 0.001;
+        let w = TAU / 6.0;
+        let mut a = Harness::with_defaults::<ReseededFrequencyBlock>(dt);
+        let mut b = Harness::with_defaults::<FrequencyExtractorBlock>(dt);
+        let mut afo = bank();
+        let (mut worst_a, mut own_at) = (0.0f64, 0.0);
+        for k in 0..30_000 {
+            let t = k as f64 * dt;
+            let p = Vector3::new(0.025 * (w * t).cos(), 0.025 * (w * t).sin(), 0.0);
+            let omega = Vector3::new(afo.omega(0), afo.omega(1), afo.omega(2));
+            for h in [&mut a, &mut b] {
+                h.set_vec3("p", p).set_vec3("omega", omega).set_f64("kappa", 0.0).set_bool("hold", false).tick();
+            }
+            afo.step(dt, p.as_slice(), 0.0, false);
+            if t >= 2.5 * 6.0 {
+                worst_a = worst_a.max((a.f64("Omega") - w).abs() / w);
+                if k == 15_000 {
+                    own_at = (b.f64("Omega") - w).abs() / w;
+                }
+            }
+        }
+        eprintln!("corrected worst {worst_a:.4}, eq. (9) alone at 2.5 periods {own_at:.4}");
+        assert!(worst_a < 0.01, "{worst_a}");
+        assert!(own_at > 0.01, "not a trivial comparison: {own_at}");
     }
 }
