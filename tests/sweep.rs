@@ -140,7 +140,7 @@ fn tables_are_reproducible_shards_merge_and_a_short_demonstration_fails() {
     let t_99 = r.first("/kappa/kappa", t_demo, |k| k >= 0.99).unwrap();
     let w = TAU / period;
     let omega_err = r
-        .times("/frequency/Omega", t_demo + 5.0 * period, end)
+        .times("/frequency/Omega", (t_demo + 5.0 * period).min(t_99), end)
         .iter()
         .map(|&t| 100.0 * (r.f("/frequency/Omega", t) - w).abs() / w)
         .fold(0.0, f64::max);

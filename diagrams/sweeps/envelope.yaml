@@ -389,3 +389,116 @@ groups:
       - {tag: let_go_at_kappa0.6_ellipse_T4, P: ellipse, S: "[0.10, 0.05]", T: 4.0, pre: "", k: 0.6, h: 0.5}
     set:
       - "operator.script=[{do: approach}, {pre}{do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, until_kappa: {k}, hold_time: {h}, max_duration: 45.0}, {alone}]"
+
+  # --- random: drawn from the envelope by scripts/random_envelope.py --seed 1 --n 40
+  # (regenerate, do not edit by hand)
+  - class: random
+    name: "rnd_demo_{name}"
+    period: "{T}"
+    duration: 75.0
+    criteria: [first_demo, posture]
+    cases:
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: figure8, S: "[0.089, 0.071]", T: 5.06, F: 3.6, ft: 0.28, tr: 0.0, seed: 3440, pre: "", k: 0.99, h: 1.0, name: table_low_figure89cm_T5.06_3.6N_s3440}
+      - {n: "[0.15697, 0.198, -0.96755]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.069, 0.049]", T: 2.01, F: 5.6, ft: 0.0, tr: 0.96, seed: 5201, pre: "", k: 0.99, h: 1.0, name: table_tilt15_ellipse7cm_T2.01_5.6N_s5201}
+      - {n: "[0.00944, -0.0069, -0.99993]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.115, T: 3.52, F: 3.3, ft: 0.11, tr: 0.55, seed: 8124, pre: "", k: 0.99, h: 1.0, name: table_tilt1_circle11cm_T3.52_3.3N_s8124}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: ellipse, S: "[0.046, 0.03]", T: 3.84, F: 3.9, ft: 0.44, tr: 0.0, seed: 1639, pre: "", k: 0.99, h: 1.0, name: table_low_ellipse5cm_T3.84_3.9N_s1639}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: figure8, S: "[0.099, 0.08]", T: 5.44, F: 2.6, ft: 0.39, tr: 0.0, seed: 6916, pre: "", k: 0.99, h: 1.0, name: table_low_figure810cm_T5.44_2.6N_s6916}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: ellipse, S: "[0.05, 0.039]", T: 4, F: 17.5, ft: 0.44, tr: 0.0, seed: 6624, pre: "", k: 0.99, h: 1.0, name: table_low_ellipse5cm_T4_17.5N_s6624}
+      - {n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: figure8, S: "[0.042, 0.034]", T: 4.2, F: 10.1, ft: 0.0, tr: 0.55, seed: 8331, pre: "", k: 0.99, h: 1.0, name: door_y_figure84cm_T4.2_10.1N_s8331}
+      - {n: "[0.052, -0.39297, -0.91808]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.063, 0.044]", T: 3.88, F: 4.1, ft: 0.0, tr: 0.0, seed: 9473, pre: "", k: 0.99, h: 1.0, name: table_tilt23_ellipse6cm_T3.88_4.1N_s9473}
+      - {n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: figure8, S: "[0.042, 0.034]", T: 4.01, F: 19.2, ft: 0.0, tr: 0.0, seed: 8984, pre: "", k: 0.99, h: 1.0, name: door_y_figure84cm_T4.01_19.2N_s8984}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: ellipse, S: "[0.066, 0.052]", T: 4.31, F: 5.8, ft: 0.32, tr: 0.0, seed: 94, pre: "", k: 0.99, h: 1.0, name: table_low_ellipse7cm_T4.31_5.8N_s94}
+      - {n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: figure8, S: "[0.066, 0.053]", T: 2.52, F: 12, ft: 0.48, tr: 0.0, seed: 5976, pre: "", k: 0.99, h: 1.0, name: door_y_figure87cm_T2.52_12N_s5976}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: figure8, S: "[0.059, 0.047]", T: 5.25, F: 5.2, ft: 0.32, tr: 0.0, seed: 5426, pre: "", k: 0.99, h: 1.0, name: table_low_figure86cm_T5.25_5.2N_s5426}
+      - {n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: figure8, S: "[0.032, 0.03]", T: 2.92, F: 3, ft: 0.0, tr: 0.0, seed: 9029, pre: "", k: 0.99, h: 1.0, name: door_y_figure83cm_T2.92_3N_s9029}
+      - {n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]", P: circle, S: 0.089, T: 4.69, F: 2.4, ft: 0.11, tr: 0.0, seed: 4089, pre: "", k: 0.99, h: 1.0, name: window_x_circle9cm_T4.69_2.4N_s4089}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "operator.script=[{do: approach}, {pre}{do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, until_kappa: {k}, hold_time: {h}, max_duration: 45.0}, {alone}]"
+  - class: random
+    name: "rnd_person_{name}"
+    period: "{T}"
+    duration: 80.0
+    criteria: [first_demo, posture]
+    cases:
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: ellipse, S: "[0.05, 0.03]", T: 3.02, F: 17.9, ft: 0.0, tr: 0.0, seed: 4825, pre: "{do: grab, force: 1.0, duration: 2.9}, ", k: 0.99, h: 1.0, name: table_low_ellipse5cm_T3.02_17.9N_hold2.9s_s4825}
+      - {n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]", P: ellipse, S: "[0.063, 0.03]", T: 3.55, F: 5.3, ft: 0.14, tr: 0.0, seed: 8358, pre: "", k: 0.68, h: 0.5, name: window_x_ellipse6cm_T3.55_5.3N_letgo0.68_s8358}
+      - {n: "[0, 1, 0]", pt: "[0.45, 0.35, 0.45]", P: circle, S: 0.046, T: 3.59, F: 2.2, ft: 0.0, tr: 0.0, seed: 8296, pre: "{do: grab, force: 1.0, duration: 7.8}, ", k: 0.99, h: 1.0, name: door_y_circle5cm_T3.59_2.2N_hold7.8s_s8296}
+      - {n: "[0, 0, -1]", pt: "[0.50, 0.15, 0.15]", P: figure8, S: "[0.086, 0.069]", T: 4.07, F: 3.3, ft: 0.0, tr: 0.66, seed: 5264, pre: "", k: 0.77, h: 0.5, name: table_low_figure89cm_T4.07_3.3N_letgo0.77_s5264}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "operator.script=[{do: approach}, {pre}{do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, until_kappa: {k}, hold_time: {h}, max_duration: 45.0}, {alone}]"
+  - class: random
+    name: "rnd_pause_{name}"
+    period: "{T}"
+    duration: 90.0
+    criteria: [first_demo, pause, posture]
+    cases:
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.057, 0.045]", T: 3.25, F: 15, ft: 0.44, tr: 0.95, seed: 2593, axis: "[0.1411, -0.65947, 0.73837]", deg: -39.2, name: table_figure86cm_T3.25_15N_rot-39_s2593}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.082, T: 2.98, F: 7.8, ft: 0.48, tr: 0.6, seed: 282, axis: "[0.65172, -0.37094, -0.66156]", deg: 30.2, name: table_circle8cm_T2.98_7.8N_rot30_s282}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.078, 0.062]", T: 2.64, F: 6.8, ft: 0.12, tr: 0.33, seed: 8819, axis: "[0.58897, 0.22777, 0.77539]", deg: 21, name: table_figure88cm_T2.64_6.8N_rot21_s8819}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.1, 0.08]", T: 2.12, F: 6.2, ft: 0.0, tr: 0.0, seed: 5255, axis: "[0.85828, -0.41568, 0.30094]", deg: 33.5, name: table_figure810cm_T2.12_6.2N_rot33_s5255}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.037, 0.03]", T: 4.69, F: 15.6, ft: 0.0, tr: 0.0, seed: 7501, axis: "[0.63325, 0.1925, -0.74962]", deg: -23.5, name: table_figure84cm_T4.69_15.6N_rot-24_s7501}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.112, 0.062]", T: 2.62, F: 16.2, ft: 0.2, tr: 0.0, seed: 1641, axis: "[-0.23613, -0.2203, -0.94642]", deg: 19.5, name: table_ellipse11cm_T2.62_16.2N_rot20_s1641}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.1, 0.08]", T: 2.74, F: 14.7, ft: 0.24, tr: 0.37, seed: 3264, axis: "[-0.24185, 0.70566, 0.666]", deg: 38.2, name: table_figure810cm_T2.74_14.7N_rot38_s3264}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.059, T: 4.42, F: 15.7, ft: 0.23, tr: 0.0, seed: 9487, axis: "[-0.22045, -0.52053, 0.8249]", deg: -31.9, name: table_circle6cm_T4.42_15.7N_rot-32_s9487}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "surface.schedule=[{at: 59.0, axis: {axis}, angle_deg: {deg}}]"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {pause}]"
+  - class: random
+    name: "rnd_grab_{name}"
+    period: "{T}"
+    period2: "{T2}"
+    duration: 100.0
+    criteria: [first_demo, grab, posture]
+    cases:
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.074, 0.055]", T: 2.36, F: 6.3, ft: 0.0, tr: 0.96, seed: 2839, G: 46.4, P2: circle, S2: 0.119, T2: 5.29, name: table_ellipse7cm_T2.36_6.3N_grab46_circle_T5.29_s2839}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.056, 0.045]", T: 3.68, F: 2.8, ft: 0.0, tr: 0.45, seed: 9060, G: 46, P2: figure8, S2: "[0.119, 0.095]", T2: 2.82, name: table_figure86cm_T3.68_2.8N_grab46_figure8_T2.82_s9060}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.052, 0.042]", T: 2.91, F: 9.6, ft: 0.27, tr: 0.55, seed: 8816, G: 55.9, P2: ellipse, S2: "[0.105, 0.049]", T2: 3.94, name: table_figure85cm_T2.91_9.6N_grab56_ellipse_T3.94_s8816}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.036, T: 3.13, F: 2.7, ft: 0.2, tr: 0.0, seed: 6518, G: 40.1, P2: circle, S2: 0.085, T2: 2.93, name: table_circle4cm_T3.13_2.7N_grab40_circle_T2.93_s6518}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.113, 0.09]", T: 3.43, F: 8.7, ft: 0.23, tr: 0.0, seed: 3688, G: 45.5, P2: ellipse, S2: "[0.08, 0.061]", T2: 5.67, name: table_figure811cm_T3.43_8.7N_grab46_ellipse_T5.67_s3688}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.099, T: 2.62, F: 4.7, ft: 0.0, tr: 0.0, seed: 3340, G: 43.3, P2: figure8, S2: "[0.057, 0.046]", T2: 4.21, name: table_circle10cm_T2.62_4.7N_grab43_figure8_T4.21_s3340}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: 0.107, T: 3.88, F: 18.2, ft: 0.0, tr: 0.4, seed: 3566, G: 53.6, P2: figure8, S2: "[0.098, 0.079]", T2: 2.21, name: table_circle11cm_T3.88_18.2N_grab54_figure8_T2.21_s3566}
+      - {n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.106, 0.085]", T: 2.54, F: 19.7, ft: 0.0, tr: 0.4, seed: 1656, G: 55.5, P2: circle, S2: 0.116, T2: 2.56, name: table_figure811cm_T2.54_19.7N_grab56_circle_T2.56_s1656}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "surface.schedule=[]"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P2}, size: {S2}, period: {T2}, force: {F}, {until}}, {alone}]"
+  - class: random
+    name: "rnd_turn_{name}"
+    diagram: ../rotating_surface.yaml
+    period: 3.0
+    duration: "{end}"
+    criteria: [turning, posture]
+    cases:
+      - {name: rate1.76_deg-23_az160_ft0.0_s6265, axis: "[-0.94101, 0.33839, 0]", deg: -23.2, to: 48.16, end: 58.16, ft: 0.0, seed: 6265}
+      - {name: rate1.91_deg28_az59_ft0.15_s3474, axis: "[0.51037, 0.85995, 0]", deg: 28.1, to: 49.7, end: 59.7, ft: 0.15, seed: 3474}
+      - {name: rate0.68_deg22_az327_ft0.0_s9165, axis: "[0.84195, -0.53956, 0]", deg: 22, to: 67.43, end: 77.43, ft: 0.0, seed: 9165}
+      - {name: rate0.51_deg14_az208_ft0.49_s2833, axis: "[-0.87907, -0.47669, 0]", deg: 13.8, to: 62.27, end: 72.27, ft: 0.49, seed: 2833}
+      - {name: rate0.93_deg21_az112_ft0.0_s7314, axis: "[-0.37475, 0.92713, 0]", deg: 20.8, to: 57.48, end: 67.48, ft: 0.0, seed: 7314}
+      - {name: rate1.69_deg-26_az196_ft0.44_s9348, axis: "[-0.95963, -0.28127, 0]", deg: -26.2, to: 50.52, end: 60.52, ft: 0.44, seed: 9348}
+    set:
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "surface.schedule=[{from: 35.0, to: {to}, axis: {axis}, angle_deg: {deg}}]"

@@ -56,7 +56,7 @@ pub trait Probe {
 pub const METRICS: [(&str, &str); 27] = [
     ("t_demo", "s: start of the first demonstration: the person's first motion in phase 1 (module docs)"),
     ("periods_to_kappa99", "kappa rising through 0.99 after the demonstration's start, in periods"),
-    ("omega_err_pct", "%: worst |Omega - 2 pi / period| from 5 periods on to the end of the first autonomous phase"),
+    ("omega_err_pct", "%: worst |Omega - 2 pi / period| from 5 periods on (or the takeover, if sooner) to the end of the first autonomous phase"),
     ("alone_s", "s: length of the judged autonomous window (let-go + 1 s to its end)"),
     ("path_mm", "mm RMS: autonomous tip path from the tool's path over the last two demonstrated periods"),
     ("force_rms", "N RMS: -F_c.n - F_d.n while alone"),
@@ -389,7 +389,11 @@ impl PaperProbe {
             if self.t_99.is_none() && self.below_99 && kappa >= 0.99 {
                 self.t_99 = Some(t);
             }
-            if t >= t_demo + 5.0 * self.period && self.seg_end.is_none() {
+            // From 5 periods on, or from the takeover if it came first (Omega is frozen there,
+            // and a first demonstration of a slow pattern followed by a short let-go may end
+            // before 5 of its periods: the window would be empty).
+            let from = self.t_99.map_or(t_demo + 5.0 * self.period, |t99| t99.min(t_demo + 5.0 * self.period));
+            if t >= from && self.seg_end.is_none() {
                 max_opt(&mut self.omega_err, 100.0 * (omega - w).abs() / w);
             }
             if self.t_alone.is_none() && t >= t_demo + 2.0 * self.period {
@@ -502,7 +506,9 @@ impl Probe for PaperProbe {
         let last_period = self.t_grab.and(self.period2).unwrap_or(self.period);
         let w_last = std::f64::consts::TAU / last_period;
         let alone_s = match (self.t_alone, self.seg_end) {
-            (Some(a), Some(e)) => Some(e - a - 1.0),
+            // Rounded to the microsecond: both are tick times, and their difference in floating
+            // point put a 6 s let-go's 5 s window at 4.999999999 or 5.000000001 by the start time.
+            (Some(a), Some(e)) => Some(((e - a - 1.0) * 1e6).round() / 1e6),
             (Some(_), None) => Some(self.force.n as f64 * self.dt * EVERY as f64),
             _ => None,
         };
