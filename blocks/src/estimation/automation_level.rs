@@ -126,6 +126,8 @@ use pa_graph_engine::{
 pub struct AutomationLevelConfig {
     /// Scaling term `f_r` (s).
     pub f_r: f64,
+    /// While kappa rises, `f_r = f_r_periods 2 pi / Omega` (0: `f_r` always).
+    pub f_r_periods: f64,
     /// Minimum rate factor `f_min` (1/s).
     pub f_min: f64,
     /// Tracking-error threshold `lambda_1` (m).
@@ -249,6 +251,8 @@ pub struct AutomationLevel {
     armed: bool,
     /// Taught again after a takeover: kappa fell to `rearm` after it had been 1, and is not 1 yet.
     retaught: bool,
+    /// `f_r` while kappa rises: `f_r_periods 2 pi / Omega` (or `f_r`), from the last `Omega`.
+    f_r_rise: f64,
 }
 
 impl AutomationLevel {
@@ -258,12 +262,27 @@ impl AutomationLevel {
         let kappa = kappa0.clamp(0.0, 1.0);
         let kappa_r = Self::rate(&cfg, kappa, 1.0);
         let armed = kappa < 1.0;
-        Self { cfg, kappa, kappa_r, mean: Vector3::zeros(), msq: 0.0, started: false, omega, armed, retaught: false }
+        let f_r_rise = cfg.f_r;
+        Self {
+            cfg,
+            kappa,
+            kappa_r,
+            mean: Vector3::zeros(),
+            msq: 0.0,
+            started: false,
+            omega,
+            armed,
+            retaught: false,
+            f_r_rise,
+        }
     }
 
     /// Takes this tick's fundamental frequency `Omega` (rad/s) for the `lambda_3` term.
     pub fn observe_omega(&mut self, omega: f64) {
         self.omega.push(omega);
+        if self.cfg.f_r_periods > 0.0 && omega.is_finite() && omega > 0.0 {
+            self.f_r_rise = self.cfg.f_r_periods * std::f64::consts::TAU / omega;
+        }
     }
 
     /// `Omega`'s relative change over its last period (1).
@@ -331,12 +350,21 @@ impl AutomationLevel {
 
     /// `kappa_r` of eq. (4) for a level `kappa` and a bracket value `a`.
     pub fn rate(cfg: &AutomationLevelConfig, kappa: f64, a: f64) -> f64 {
-        Self::rate_with(cfg, cfg.f_min, kappa, a)
+        Self::rate_with(cfg.f_r, cfg.f_min, kappa, a)
     }
 
-    /// `kappa_r` of eq. (4) with the minimum rate factor `f_min` given.
-    fn rate_with(cfg: &AutomationLevelConfig, f_min: f64, kappa: f64, a: f64) -> f64 {
-        (kappa / cfg.f_r + f_min) * a
+    /// `kappa_r` of eq. (4) with the time constant `f_r` and the minimum rate factor `f_min` given.
+    fn rate_with(f_r: f64, f_min: f64, kappa: f64, a: f64) -> f64 {
+        (kappa / f_r + f_min) * a
+    }
+
+    /// `f_r` for a bracket `a`: the rise's (tied to the period) while `a > 0`, else `f_r`.
+    fn f_r(&self, a: f64) -> f64 {
+        if a > 0.0 {
+            self.f_r_rise
+        } else {
+            self.cfg.f_r
+        }
     }
 
     /// `f_min` of this step: `f_min_retaught` while taught again after a takeover.
@@ -375,8 +403,9 @@ impl AutomationLevel {
         let a = if self.armed { Self::gated(&self.cfg, b, self.omega.rho()) } else { b };
         if !pause && !a.is_nan() {
             // eq. (4) is linear in kappa: kappa + f_r f_min grows like e^{a t / f_r}, exactly.
-            let offset = self.cfg.f_r * self.f_min();
-            let next = (self.kappa + offset) * (a * dt / self.cfg.f_r).exp() - offset;
+            let f_r = self.f_r(a);
+            let offset = f_r * self.f_min();
+            let next = (self.kappa + offset) * (a * dt / f_r).exp() - offset;
             self.kappa = next.clamp(0.0, 1.0); // eq. (3): saturation at 0 and 1
         }
         if self.kappa >= 1.0 {
@@ -386,7 +415,7 @@ impl AutomationLevel {
             self.retaught |= !self.armed;
             self.armed = true;
         }
-        self.kappa_r = Self::rate_with(&self.cfg, self.f_min(), self.kappa, a);
+        self.kappa_r = Self::rate_with(self.f_r(a), self.f_min(), self.kappa, a);
     }
 
     /// The automation level `kappa`.
@@ -405,6 +434,11 @@ params! {
     pub struct AutomationLevelParams {
         /// Scaling term f_r of eq. (4) (paper Sec. III: 1).
         f_r: f64 = 1.0, "s";
+        /// While kappa rises (a positive bracket) f_r is this many of the pattern's periods,
+        /// f_r_periods 2 pi / Omega: 1/3 is the paper's 1 s at its 3 s circle, and a fast
+        /// pattern's rise takes as many of its periods as a slow one's (README: deviations).
+        /// The fall (a correction, a grab) keeps f_r. 0: f_r always (printed form).
+        f_r_periods: f64 = 0.333_333_333_333_333_3, "1";
         /// Minimum rate factor f_min of eq. (4), > 0 so kappa can leave 0 (paper Sec. III: 0.01).
         f_min: f64 = 0.01, "1/s";
         /// In-plane tracking-error threshold lambda_1 of eq. (4) (paper Sec. III: 0.02 m).
@@ -485,6 +519,7 @@ impl BlockKind for AutomationLevelBlock {
     fn build(p: AutomationLevelParams, ctx: &BuildCtx) -> Result<Self, ParamError> {
         let cfg = AutomationLevelConfig {
             f_r: check::positive("f_r", p.f_r)?,
+            f_r_periods: check::non_negative("f_r_periods", p.f_r_periods)?,
             f_min: check::positive("f_min", p.f_min)?,
             lambda_1: check::positive("lambda_1", p.lambda_1)?,
             lambda_2: check::positive("lambda_2", p.lambda_2)?,
@@ -563,6 +598,7 @@ mod tests {
             force_excess: false,
             activity_gate: false,
             f_min_retaught: 0.0,
+            f_r_periods: 0.0,
             ..Default::default()
         }
     }
@@ -634,6 +670,34 @@ mod tests {
             eprintln!("kappa = 1 from t = {first_one:.3} s (t* = {t_star:.4} s)");
             assert!(first_one - t_star < DT + 1e-9);
             assert!((h.f64("kappa_r") - 1.01).abs() < 1e-12, "kappa_r = (1/f_r + f_min) at kappa = 1");
+        }
+    }
+
+    /// `f_r_periods`: at Omega = 2 pi / 1.5 s the rise has f_r = 0.5 s (the analytic solution
+    /// with it, 1 after 0.5 ln(101) s), and a negative bracket (a 30 N push) falls with f_r = 1 s.
+    #[test]
+    fn the_rise_is_tied_to_the_period_and_the_fall_is_not() {
+        let table = task_frame(&Vector3::new(0.0, 0.0, -1.0));
+        let p = AutomationLevelParams { f_r_periods: 1.0 / 3.0, ..printed() };
+        let mut h = Harness::with_params::<AutomationLevelBlock>(p, DT);
+        let c = Vector3::new(0.4, 0.0, 0.1);
+        h.set_mat3("R", &table).set_vec3("p_d", c).set_vec3("p", c).set_f64("Omega", TAU / 1.5);
+        for k in 0..1000 {
+            h.tick();
+            let t = (k + 1) as f64 * DT;
+            let exact = analytic(0.0, 1.0, 0.5, 0.01, t);
+            let kappa = h.output().f64("kappa");
+            assert!((kappa - exact).abs() < 1e-12, "t={t}: {kappa} vs {exact}");
+        }
+        let k0 = h.f64("kappa");
+        h.set_vec3("F_h", Vector3::new(30.0, 0.0, 0.0));
+        let a = 1.0 - 30f64.powi(3) / 8000.0; // eq. (4)'s bracket at lambda_2 = 8000 N^3, no error
+        for k in 0..100 {
+            h.tick();
+            let t = (k + 1) as f64 * DT;
+            let kappa = h.output().f64("kappa");
+            let exact = analytic(k0, a, 1.0, 0.01, t).max(0.0);
+            assert!((kappa - exact).abs() < 1e-12, "t={t}: {kappa} vs {exact}");
         }
     }
 
