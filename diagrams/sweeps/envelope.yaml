@@ -390,6 +390,26 @@ groups:
     set:
       - "operator.script=[{do: approach}, {pre}{do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 10.0, until_kappa: {k}, hold_time: {h}, max_duration: 45.0}, {alone}]"
 
+  # --- other surface materials: Experiment 1 whole on a stiffer, softer, more or less slippery
+  # and less damped surface (the contact law's parameters, surface.rs) ---
+  - class: material
+    name: "material_{tag}"
+    duration: 125.0
+    period: 3.0
+    period2: 4.0
+    criteria: [first_demo, grab, pause, posture]
+    cases:
+      - {tag: stiffness_1e5, m: "surface.stiffness=100000"}
+      # 10 000 N/m, not softer: `plane_mm` is the tool's depth under the undeformed plane, which
+      # includes the surface's own deflection F / k (0.5 mm at the default 20 000 N/m and 10 N):
+      # at 5 000 N/m it was 2.02 mm against the bound of 2, the material's 2 mm and not the method
+      - {tag: stiffness_1e4, m: "surface.stiffness=10000"}
+      - {tag: friction_0.6, m: "surface.friction=0.6"}
+      - {tag: friction_0.05, m: "surface.friction=0.05"}
+      - {tag: damping_20, m: "surface.damping=20"}
+    set:
+      - "{m}"
+
   # --- random: drawn from the envelope by scripts/random_envelope.py --seed 1 --n 40
   # (regenerate, do not edit by hand)
   - class: random
