@@ -335,8 +335,11 @@ impl Simulation {
             let mut y = Outputs::new(&mut self.signals[self.out_range[b].clone()], &self.out_off[b]);
             self.diagram.blocks[b].block.output(&tick, &u, &mut y);
         }
-        // Fused groups check their own outputs; the other blocks' are scanned here.
-        bad |= self.plan.interpreted.iter().any(|&b| !all_finite(&self.signals[self.out_range[b].clone()]));
+        // Every output lives in one contiguous buffer: one scan of it (long enough to
+        // vectorize) instead of one per block called through its trait (1.5 k instructions per
+        // tick on Experiment 1's 17). It sees the fused groups' outputs too, which flag their
+        // own non-finite values anyway, so the verdict is the same.
+        bad |= !all_finite(&self.signals);
         if bad {
             let e = self.non_finite(&tick);
             self.failed = Some(e.clone());
