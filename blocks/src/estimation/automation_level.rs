@@ -90,6 +90,12 @@
 //! eqs. (5)-(8) freeze; after a grab the frequency comes from `reseeded_frequency`'s period
 //! estimate, in use before the DMP tracks. `f_min_retaught = 0` is the printed form.
 //!
+//! # The rise timed in periods (a deviation: `f_r_periods`)
+//! While the bracket is positive, `f_r = f_r_periods 2 pi / Omega` (1/3: the paper's 1 s at its
+//! 3 s circle), so a pattern is taken over in as many of its periods whatever its period (the
+//! claims count periods); a negative bracket (a correction, a grab) keeps `f_r`. Measured: a grab
+//! to a 2.21 s figure-8 took 4.22 of its periods with f_r = 1 s, 3.81 now (README: deviations).
+//!
 //! # Integration
 //! Over a tick the inputs are held, so eq. (4) is linear in `kappa`:
 //! with `a` the bracket, `kappa + f_r f_min` grows exactly like
@@ -114,7 +120,7 @@
 //! # Parameters
 //! See [`AutomationLevelParams`]: `f_r = 1 s`, `f_min = 0.01 /s`,
 //! `lambda_1 = 0.02 m`, `lambda_2 = 8000 N^3` (Sec. III), `kappa0 = 0`; the deviations'
-//! `lambda_1_rel`, `lambda_3`, `force_excess`, `activity_gate`, `f_min_retaught`.
+//! `lambda_1_rel`, `lambda_3`, `force_excess`, `activity_gate`, `f_min_retaught`, `f_r_periods`.
 
 use nalgebra::{Matrix3, Vector3};
 use pa_graph_engine::{
