@@ -2,10 +2,10 @@
 //! (the joint-space mass matrix here and in the controller's task inertia), in place
 //! on column-major slices, without allocating.
 //!
-//! One body per operation, taking the size at run time, and for the sizes of the
-//! project's arms (6 and 7 joints) the same body cut into one function per column (row)
-//! with the column's index a constant ([`fixed`]), so that every loop bound is a
-//! constant and the compiler unrolls the whole factor and solve (the run-time body
+//! One body per column (row) of each operation, looped over at a run-time size, and for
+//! the sizes of the project's arms (6 and 7 joints) called once per column with the
+//! index and size constants ([`fixed`]), so that every loop bound is a constant and the
+//! compiler unrolls the whole factor and solve (the run-time loop
 //! inlined at `n = 7` was not unrolled: 750 instructions per factor under callgrind
 //! against the unrolled one's, see the README's speed section). The public functions
 //! dispatch 6 and 7 there and any other size to the run-time body. Every size computes
@@ -15,29 +15,33 @@
 //! instead of dividing, which takes the division's latency (13 cycles against 3 on
 //! this machine's cores) out of their dependency chains. [`diagonal`] gives `L_ii`.
 
-/// Factors the symmetric `n x n` matrix `m` (lower triangle read) into its lower
-/// triangle, `m = L L^T`, the diagonal as `1 / L_ii`. Returns false if `m` is not
+/// Factors `m` in place at a run-time size `n` (see [`factor`]); false if it is not
 /// numerically positive definite.
 #[inline(always)]
 fn factor_n(m: &mut [f64], n: usize) -> bool {
+    (0..n).all(|j| factor_column(m, j, n))
+}
+
+/// Column `j` of the factor of the `n x n` matrix `m`, the earlier columns done. Inlined
+/// with constant `j` and `n` (the fixed sizes below) its loops are unrolled completely.
+#[inline(always)]
+fn factor_column(m: &mut [f64], j: usize, n: usize) -> bool {
     let m = &mut m[..n * n]; // one bounds check here, none in the loops at a fixed n
-    for j in 0..n {
-        let mut d = m[j + n * j];
+    let mut d = m[j + n * j];
+    for k in 0..j {
+        d -= m[j + n * k] * m[j + n * k];
+    }
+    if !(d > 0.0 && d.is_finite()) {
+        return false;
+    }
+    let inv = 1.0 / d.sqrt();
+    m[j + n * j] = inv;
+    for i in j + 1..n {
+        let mut s = m[i + n * j];
         for k in 0..j {
-            d -= m[j + n * k] * m[j + n * k];
+            s -= m[i + n * k] * m[j + n * k];
         }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let inv = 1.0 / d.sqrt();
-        m[j + n * j] = inv;
-        for i in j + 1..n {
-            let mut s = m[i + n * j];
-            for k in 0..j {
-                s -= m[i + n * k] * m[j + n * k];
-            }
-            m[i + n * j] = s * inv;
-        }
+        m[i + n * j] = s * inv;
     }
     true
 }
@@ -45,74 +49,35 @@ fn factor_n(m: &mut [f64], n: usize) -> bool {
 /// Solves `L y = b` in place (`L` in the lower triangle of `l`).
 #[inline(always)]
 fn forward_n(l: &[f64], n: usize, b: &mut [f64]) {
+    (0..n).for_each(|i| forward_row(l, b, i, n));
+}
+
+/// Row `i` of [`forward_n`] (unrolled when inlined with constant `i` and `n`).
+#[inline(always)]
+fn forward_row(l: &[f64], b: &mut [f64], i: usize, n: usize) {
     let (l, b) = (&l[..n * n], &mut b[..n]);
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i + n * k] * b[k];
-        }
-        b[i] = s * l[i + n * i];
+    let mut s = b[i];
+    for k in 0..i {
+        s -= l[i + n * k] * b[k];
     }
+    b[i] = s * l[i + n * i];
 }
 
 /// Solves `L^T y = b` in place.
 #[inline(always)]
 fn backward_n(l: &[f64], n: usize, b: &mut [f64]) {
+    (0..n).rev().for_each(|i| backward_row(l, b, i, n));
+}
+
+/// Row `i` of [`backward_n`] (unrolled when inlined with constant `i` and `n`).
+#[inline(always)]
+fn backward_row(l: &[f64], b: &mut [f64], i: usize, n: usize) {
     let (l, b) = (&l[..n * n], &mut b[..n]);
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k + n * i] * b[k];
-        }
-        b[i] = s * l[i + n * i];
+    let mut s = b[i];
+    for k in i + 1..n {
+        s -= l[k + n * i] * b[k];
     }
-}
-
-/// Column `J` of [`factor_n`] at the compile-time size `N`: the loops' bounds are
-/// constants, so the compiler unrolls them completely (the same operations in the same
-/// order as `factor_n`'s iteration `j = J`).
-#[inline(always)]
-fn factor_column<const J: usize, const N: usize>(m: &mut [f64]) -> bool {
-    let m = &mut m[..N * N];
-    let mut d = m[J + N * J];
-    for k in 0..J {
-        d -= m[J + N * k] * m[J + N * k];
-    }
-    if !(d > 0.0 && d.is_finite()) {
-        return false;
-    }
-    let inv = 1.0 / d.sqrt();
-    m[J + N * J] = inv;
-    for i in J + 1..N {
-        let mut s = m[i + N * J];
-        for k in 0..J {
-            s -= m[i + N * k] * m[J + N * k];
-        }
-        m[i + N * J] = s * inv;
-    }
-    true
-}
-
-/// Row `I` of [`forward_n`] at the compile-time size `N` (unrolled, same order).
-#[inline(always)]
-fn forward_row<const I: usize, const N: usize>(l: &[f64], b: &mut [f64]) {
-    let (l, b) = (&l[..N * N], &mut b[..N]);
-    let mut s = b[I];
-    for k in 0..I {
-        s -= l[I + N * k] * b[k];
-    }
-    b[I] = s * l[I + N * I];
-}
-
-/// Row `I` of [`backward_n`] at the compile-time size `N` (unrolled, same order).
-#[inline(always)]
-fn backward_row<const I: usize, const N: usize>(l: &[f64], b: &mut [f64]) {
-    let (l, b) = (&l[..N * N], &mut b[..N]);
-    let mut s = b[I];
-    for k in I + 1..N {
-        s -= l[k + N * I] * b[k];
-    }
-    b[I] = s * l[I + N * I];
+    b[i] = s * l[i + n * i];
 }
 
 /// The columns (rows) of a fixed size, one call per constant index: the factor stops
@@ -122,17 +87,17 @@ macro_rules! fixed_size {
         #[inline(always)]
         fn $factor(m: &mut [f64]) -> bool {
             let m = &mut m[..$n * $n];
-            $(factor_column::<$j, $n>(m))&&*
+            $(factor_column(m, $j, $n))&&*
         }
         #[inline(always)]
         fn $forward(l: &[f64], b: &mut [f64]) {
             let (l, b) = (&l[..$n * $n], &mut b[..$n]);
-            $(forward_row::<$j, $n>(l, b);)*
+            $(forward_row(l, b, $j, $n);)*
         }
         #[inline(always)]
         fn $backward(l: &[f64], b: &mut [f64]) {
             let (l, b) = (&l[..$n * $n], &mut b[..$n]);
-            $(backward_row::<$r, $n>(l, b);)*
+            $(backward_row(l, b, $r, $n);)*
         }
     };
 }
