@@ -28,7 +28,8 @@ PLACES = [
 
 
 def f(x, d=3):
-    return f"{x:.{d}f}".rstrip("0").rstrip(".") if "." in f"{x:.{d}f}" else f"{x:.{d}f}"
+    """`x` with `d` decimals, trailing zeros dropped."""
+    return f"{x:.{d}f}".rstrip("0").rstrip(".") if d > 0 else f"{x:.0f}"
 
 
 def vec(v):
