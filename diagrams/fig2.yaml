@@ -100,7 +100,7 @@ blocks:
   # --- control: pause mode, hybrid force/position controller, energy tank ---
   supervisor:
     kind: task_supervisor
-    params: {lift: 0.10, approach_force: 5.0, learn_in_contact: true}   # re-approach pressing at least 5 N (> normal.contact_on, 1 N); learning from the first contact on (README: deviations)
+    params: {lift: 0.10, approach_force: 5.0, learn_in_contact: true, slide_speed: 0.02}   # re-approach pressing at least 5 N (> normal.contact_on, 1 N); learning from the first contact on (README: deviations)
     inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d, F_c: ft.F_c}
   controller:
     kind: hybrid_controller

@@ -101,6 +101,9 @@ pub enum Mode {
         t1: f64,
         /// Start point (m).
         p1: Vector3<f64>,
+        /// Since the first touch: its time (s) and the direction of the slide (unit, in the
+        /// held plane).
+        slide: Option<(f64, Vector3<f64>)>,
     },
     /// In contact again: blending (from `p2` at `t2`) onto the task's reference, which the
     /// new normal estimate has just rotated to the surface's pose.
@@ -188,6 +191,12 @@ pub struct TaskSupervisor {
     pub learn_in_contact: bool,
     /// `|F_c'|` of the first touch (N).
     pub touch_force: f64,
+    /// Speed of the slide along the surface after a re-approach touches (m/s; 0: none).
+    pub slide_speed: f64,
+    /// Distance of that slide (m).
+    pub slide_length: f64,
+    /// Time the slide's speed takes to rise and to fall (s).
+    pub slide_ramp: f64,
     /// Weight of this tick's `F_c` in the low-passed `F_c'` (`1 - exp(-dt / touch_tau)`; 1: raw).
     pub touch_alpha: f64,
     /// The low-passed contact force `F_c'` up to the previous tick (N).
@@ -228,6 +237,9 @@ impl TaskSupervisor {
             contact_timeout: 0.0,
             learn_in_contact: false,
             touch_force: 1.0,
+            slide_speed: 0.0,
+            slide_length: 0.03,
+            slide_ramp: 0.1,
             touch_alpha: 1.0,
             f_touch: Vector3::zeros(),
             touched: false,
@@ -262,15 +274,22 @@ impl TaskSupervisor {
                 let (s, ds) = quintic((t - t0) / big_t);
                 (p0 - n * (self.lift * s), -n * (self.lift * ds / big_t))
             }
-            Mode::Approach { t1, p1 } => {
+            Mode::Approach { t1, p1, slide } => {
                 let above = p_d - n * self.lift;
                 let d = (above - p1).norm();
                 let t_move = 15.0 * d / (8.0 * self.speed);
-                if t - t1 < t_move {
+                let (p, v) = if t - t1 < t_move {
                     let (s, ds) = quintic((t - t1) / t_move);
                     (p1 + (above - p1) * s, (above - p1) * (ds / t_move))
                 } else {
                     (above + n * (self.approach_speed * (t - t1 - t_move)), n * self.approach_speed)
+                };
+                match slide {
+                    Some((ts, dir)) => {
+                        let (x, dx) = self.slide_profile(t - ts);
+                        (p + dir * x, v + dir * dx)
+                    }
+                    None => (p, v),
                 }
             }
             Mode::Engage { t2, p2 } => {
@@ -279,6 +298,66 @@ impl TaskSupervisor {
             }
             Mode::Run => (Vector3::zeros(), Vector3::zeros()),
         }
+    }
+
+    /// The slide after the first touch of a re-approach, `tau` (s) after it: its distance
+    /// (m) and speed (m/s). The speed rises to `slide_speed` over `slide_ramp` (minimum-jerk),
+    /// holds, and falls back to 0 (the same ramp) once `slide_length` is covered.
+    fn slide_profile(&self, tau: f64) -> (f64, f64) {
+        if self.slide_speed <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let (v, tr) = (self.slide_speed, self.slide_ramp);
+        // The ramp up: distance and speed of a speed rising as quintic(tau / tr).
+        let up = |tau: f64| -> (f64, f64) {
+            if tau <= 0.0 {
+                return (0.0, 0.0);
+            }
+            let x = tau / tr;
+            if x >= 1.0 {
+                return (v * tr * (x - 0.5), v);
+            }
+            let (s, _) = quintic(x);
+            (v * tr * x * x * x * x * (2.5 - 3.0 * x + x * x), v * s)
+        };
+        // Down again after the cruise: the same ramp, subtracted.
+        let cruise = self.slide_length / v;
+        let (a, da) = up(tau);
+        let (b, db) = up(tau - cruise);
+        (a - b, da - db)
+    }
+
+    /// The direction of the slide of a re-approach that touches with the force `f` (N): the
+    /// surface's level line `n_h x f`, the direction in both the held plane and the touched
+    /// one (the force lies in the plane of the two normals while the tool is pushed along
+    /// `n_h`), so that sliding along it neither climbs nor descends the surface; signed
+    /// toward `p_d`. A force along `n_h` (a surface not rotated) has no level line: then
+    /// the held plane's direction toward `p_d`, or its first axis.
+    fn slide_direction(
+        &self,
+        n: &Vector3<f64>,
+        f: &Vector3<f64>,
+        p: &Vector3<f64>,
+        p_d: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let to_pd = p_d - p;
+        let level = n.cross(f);
+        let fm = f.norm();
+        let mut dir = if fm > 0.0 && level.norm() > 0.02 * fm {
+            level.normalize()
+        } else {
+            let flat = to_pd - n * n.dot(&to_pd);
+            if flat.norm() > 1e-6 {
+                flat.normalize()
+            } else {
+                let a = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                (a - n * n.dot(&a)).normalize()
+            }
+        };
+        if dir.dot(&to_pd) < 0.0 {
+            dir = -dir;
+        }
+        dir
     }
 
     /// The transition triggered by this tick's inputs and the references after it, without
@@ -297,9 +376,15 @@ impl TaskSupervisor {
             Mode::Approach { t1, .. } if !u.contact && t - t1 > self.approach_timeout => {
                 Mode::Safe { t0: t, p0: self.motion(&self.mode, &n, t, &u.p_d).0 }
             }
-            Mode::Lift { .. } if !u.pause => Mode::Approach { t1: t, p1: self.motion(&self.mode, &n, t, &u.p_d).0 },
+            Mode::Lift { .. } if !u.pause => {
+                Mode::Approach { t1: t, p1: self.motion(&self.mode, &n, t, &u.p_d).0, slide: None }
+            }
             Mode::Approach { .. } if u.pause => Mode::Lift { t0: t, p0: self.motion(&self.mode, &n, t, &u.p_d).0 },
             Mode::Approach { .. } if u.contact => Mode::Engage { t2: t, p2: u.p },
+            Mode::Approach { t1, p1, slide: None } if self.slide_speed > 0.0 && self.touches(u) => {
+                let f = self.touch_force_filtered(u);
+                Mode::Approach { t1, p1, slide: Some((t, self.slide_direction(&n, &f, &u.p, &u.p_d))) }
+            }
             Mode::Engage { .. } if u.pause => Mode::Lift { t0: t, p0: u.p },
             Mode::Engage { t2, .. } if t - t2 >= self.engage_time => Mode::Run,
             m => m,
@@ -400,6 +485,14 @@ params! {
         /// Time constant of the low-pass `F_c'` the first touch sees (0: the raw `F_c`): F/T noise
         /// of 0.5 N passed the raw `|F_c| >= 1 N` in the air.
         touch_tau: f64 = 0.05, "s";
+        /// Once a re-approach touches (`|F_c'| >= touch_force`), the tool slides along the
+        /// surface's level line at this speed until contact is confirmed (0: no slide), so
+        /// that the normal estimator's window sees friction along a well-defined velocity.
+        slide_speed: f64 = 0.0, "m/s";
+        /// Longest slide (then it stops).
+        slide_length: f64 = 0.03, "m";
+        /// Rise and fall time of the slide's speed (minimum-jerk).
+        slide_ramp: f64 = 0.1, "s";
     }
 }
 
@@ -425,6 +518,9 @@ impl BlockKind for TaskSupervisorBlock {
         core.contact_timeout = check::non_negative("contact_timeout", p.contact_timeout)?;
         core.learn_in_contact = p.learn_in_contact;
         core.touch_force = check::non_negative("touch_force", p.touch_force)?;
+        core.slide_speed = check::non_negative("slide_speed", p.slide_speed)?;
+        core.slide_length = check::non_negative("slide_length", p.slide_length)?;
+        core.slide_ramp = check::positive("slide_ramp", p.slide_ramp)?;
         let tau = check::non_negative("touch_tau", p.touch_tau)?;
         core.touch_alpha = if tau > 0.0 { lowpass::weight(_ctx.dt, tau) } else { 1.0 };
         Ok(Self { core })
@@ -652,6 +748,83 @@ mod tests {
         assert!(!h.bool("hold"));
         assert_eq!(h.vec3("p_ref"), Vector3::new(0.51, 0.02, 0.1));
         assert_eq!(h.vec3("F_ref"), Vector3::new(0.0, 0.0, -10.0));
+    }
+
+    /// With `slide_speed`, a re-approach that touches slides along the surface's level line
+    /// `n_h x F_c'` (in the held plane, across the force, toward p_d) at `slide_speed` after
+    /// a `slide_ramp` rise, for `slide_length`; without a touch it descends as without.
+    #[test]
+    fn a_touching_reapproach_slides_along_the_level_line() {
+        let params = TaskSupervisorParams { slide_speed: 0.02, ..TaskSupervisorParams::default() };
+        let mut slid = Harness::with_params::<TaskSupervisorBlock>(params, DT);
+        let mut plain = harness();
+        let p_d = Vector3::new(0.51, 0.02, 0.1);
+        for h in [&mut slid, &mut plain] {
+            h.set_vec3("n_c", n())
+                .set_vec3("p", Vector3::new(0.5, 0.0, 0.1))
+                .set_vec3("p_d", p_d)
+                .set_vec3("v_d", Vector3::new(0.1, -0.2, 0.0))
+                .set_vec3("F_d", Vector3::new(0.0, 0.0, -10.0))
+                .set_bool("contact", true);
+            h.set_bool("pause", true).tick();
+            h.set_bool("contact", false).run(3000);
+            h.set_bool("pause", false).run(2000);
+        }
+        assert_eq!(slid.vec3("p_ref"), plain.vec3("p_ref"), "no touch, no slide");
+        // The touch: the surface turned 40 degrees about an axis across n_h, so the force
+        // leans away from n_h (and has no component along the level line).
+        let axis = n().cross(&Vector3::x()).normalize();
+        let turned = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.7) * n();
+        let f = -8.0 * turned;
+        let level = n().cross(&f).normalize();
+        let sign = if level.dot(&(p_d - Vector3::new(0.5, 0.0, 0.1))) >= 0.0 { 1.0 } else { -1.0 };
+        let offset = |a: &Harness, b: &Harness| a.vec3("p_ref") - b.vec3("p_ref");
+        let mut touched_at = None;
+        for k in 0..3000 {
+            for h in [&mut slid, &mut plain] {
+                h.set_vec3("F_c", f).tick();
+            }
+            let d = offset(&slid, &plain);
+            if touched_at.is_none() && d.norm() > 0.0 {
+                touched_at = Some(k);
+            }
+            assert_eq!(slid.f64("mode"), 2.0);
+            // Along the level line only: in the held plane, across the force.
+            assert!(d.dot(&n()).abs() < 1e-12 && d.dot(&f).abs() < 1e-12, "tick {k}: {d}");
+            assert!(d.dot(&level) * sign >= 0.0, "toward p_d");
+        }
+        // The touch is the low-passed |F_c| reaching 1 N: tau ln(8 / 7) = 6.7 ms.
+        let k0 = touched_at.expect("no slide");
+        assert!((5..=9).contains(&k0), "touched after {k0} ticks");
+        // Stopped after 0.03 m; at full speed in between.
+        let d = offset(&slid, &plain);
+        assert!((d.norm() - 0.03).abs() < 1e-12, "slid {} m", d.norm());
+        assert!((slid.vec3("v_ref") - plain.vec3("v_ref")).norm() < 1e-12);
+        // Contact: the engage starts from the tip, as without the slide.
+        slid.set_bool("contact", true).set_vec3("p", Vector3::new(0.49, 0.01, 0.1)).tick();
+        assert_eq!(slid.vec3("p_ref"), Vector3::new(0.49, 0.01, 0.1));
+    }
+
+    /// The slide's speed profile: a minimum-jerk rise over `slide_ramp` to `slide_speed`, a
+    /// cruise and the same fall, covering `slide_length`; distance the integral of speed.
+    #[test]
+    fn slide_profile_rises_cruises_and_stops_at_its_length() {
+        let mut core = TaskSupervisor::new(0.1, 0.05, 0.02);
+        core.slide_speed = 0.02;
+        let (mut x, mut prev_v) = (0.0, 0.0);
+        for k in 0..3000 {
+            let tau = k as f64 * DT;
+            let (d, v) = core.slide_profile(tau + DT);
+            x += 0.5 * (prev_v + v) * DT;
+            prev_v = v;
+            assert!((d - x).abs() < 1e-7, "tau {tau}: {d} vs {x}");
+            assert!((0.0..=0.02 + 1e-15).contains(&v));
+        }
+        let (d, v) = core.slide_profile(0.5);
+        assert!((d - 0.02 * (0.5 - 0.05)).abs() < 1e-15 && v == 0.02, "{d} {v}");
+        let (d, v) = core.slide_profile(10.0);
+        assert!((d - 0.03).abs() < 1e-15 && v == 0.0, "{d} {v}");
+        assert_eq!(core.slide_profile(-1.0), (0.0, 0.0));
     }
 
     #[test]

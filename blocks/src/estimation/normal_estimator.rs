@@ -104,6 +104,27 @@ pub struct NormalEstimatorConfig {
     pub n_init: Vector3<f64>,
     /// Time constant of the low-pass on `F_c` that the contact thresholds see (s; 0: none).
     pub force_tau: f64,
+    /// `v_s`: the sliding speed above which the friction is taken out of the initial normal
+    /// ([`without_friction`]; m/s, > 0).
+    pub slide_speed: f64,
+}
+
+/// The default `v_s` of [`without_friction`] (m/s): ten times the tool's pressing-in speed
+/// on a re-contact (0.1 mm/s), a tenth of the re-approach's slide (2 cm/s).
+pub const SLIDE_SPEED: f64 = 1e-3;
+
+/// `f` without its component along the tool's velocity `v`, weighted by how surely the tool
+/// slides: `f - v (f . v) / (|v|^2 + v_s^2)`. Coulomb friction, regularised or not, acts
+/// along `-v` (the tangential velocity), so for a tool sliding in the surface's plane
+/// (`|v| >> v_s`) what is left is the normal force alone, whatever the friction coefficient;
+/// at rest (`|v| << v_s`) `f` is kept (a static tool feels no friction it does not need). A
+/// non-finite `v` keeps `f`.
+pub fn without_friction(f: &Vector3<f64>, v: &Vector3<f64>, v_s: f64) -> Vector3<f64> {
+    let d = v.norm_squared() + v_s * v_s;
+    if !(d > 0.0 && d.is_finite()) {
+        return *f;
+    }
+    f - v * (f.dot(v) / d)
 }
 
 /// The pure core: contact detection, eqs. (1)-(2) and the teaching normal.
@@ -161,7 +182,7 @@ impl NormalEstimator {
     /// Advances by `dt` (s) with tool velocity `v` (m/s), contact force `f_c`
     /// (N, on the tool) and automation level `kappa`, all held over the step.
     pub fn step(&mut self, v: &Vector3<f64>, f_c: &Vector3<f64>, kappa: f64, dt: f64) {
-        self.detect_contact(f_c, dt);
+        self.detect_contact(v, f_c, dt);
         // While a loss of contact is pending (|F_c| already below `contact_off`)
         // the tool is likely lifting off: no adaptation either.
         if self.contact && self.pending == 0.0 {
@@ -173,7 +194,7 @@ impl NormalEstimator {
     }
 
     /// Contact hysteresis and debounce; (re-)initialises `n_c` and `L_n` at a new contact.
-    fn detect_contact(&mut self, f_c: &Vector3<f64>, dt: f64) {
+    fn detect_contact(&mut self, v: &Vector3<f64>, f_c: &Vector3<f64>, dt: f64) {
         // The thresholds see the force low-passed (exact first-order discretisation): with
         // 0.3-0.5 N of sensor noise per axis the raw |F_c| stays above a contact_off of 1 N
         // after a lift-off, and the loss of contact was never seen (issue #9, class 2).
@@ -194,10 +215,11 @@ impl NormalEstimator {
             return;
         }
         self.pending += dt;
-        // The second half of the window only: a tool that slid on touching (friction in F_c)
-        // has settled by then.
+        // The second half of the window only: the tool's first impact has settled by then.
+        // The force is summed without its friction (along the sliding velocity): a tool
+        // sliding on touching felt F_c tilted by up to atan(mu) (issue #9, friction 0.6).
         if self.pending > 0.5 * (self.cfg.debounce - dt) {
-            self.f_sum += f_c;
+            self.f_sum += without_friction(f_c, v, self.cfg.slide_speed);
         }
         if self.pending < self.cfg.debounce - 0.5 * dt {
             return;
@@ -311,6 +333,9 @@ params! {
         force_tau: f64 = 0.0, "s";
         /// Normal estimate before the first contact, also the first n_0 (normalised; non-zero).
         n_init: [f64; 3] = [0.0, 0.0, -1.0], "1";
+        /// Sliding speed v_s above which the initial normal is the force without its
+        /// component along the velocity (the friction); at rest the force as it is (> 0).
+        slide_speed: f64 = SLIDE_SPEED, "m/s";
     }
 }
 
@@ -347,6 +372,7 @@ impl BlockKind for NormalEstimatorBlock {
         }
         check::non_negative("debounce", p.debounce)?;
         check::non_negative("force_tau", p.force_tau)?;
+        check::positive("slide_speed", p.slide_speed)?;
         check::all_finite("n_init", &p.n_init)?;
         let n_init = Vector3::from(p.n_init);
         if n_init.norm() < 1e-9 {
@@ -361,6 +387,7 @@ impl BlockKind for NormalEstimatorBlock {
                 debounce: p.debounce,
                 n_init,
                 force_tau: p.force_tau,
+                slide_speed: p.slide_speed,
             }),
         })
     }
@@ -693,6 +720,7 @@ mod tests {
             debounce: 0.0,
             force_tau: 0.0,
             n_init: Vector3::from(cfg.n_init),
+            slide_speed: cfg.slide_speed,
         });
         let f = Vector3::new(0.0, 0.0, PRESS);
         for k in 0..2000 {
@@ -727,6 +755,7 @@ mod tests {
             debounce: p.debounce,
             force_tau: p.force_tau,
             n_init: n * theta0.cos() + t1 * theta0.sin(),
+            slide_speed: p.slide_speed,
         };
         let mut core = NormalEstimator::new(cfg);
         core.l_n = (Matrix3::identity() - n * n.transpose()) * lambda0;
@@ -756,6 +785,7 @@ mod tests {
                 debounce: 0.0,
                 force_tau: 0.0,
                 n_init: n_start,
+                slide_speed: p.slide_speed,
             });
             core.step(&Vector3::zeros(), &(-PRESS * n_start), 0.0, dt);
             let steps = (1.0 / dt).round() as usize;
@@ -823,6 +853,46 @@ mod tests {
         h.output();
         assert!(h.bool("contact"));
         assert!((h.vec3("n_c") + sum.normalize()).norm() < 1e-12);
+    }
+
+    /// A tool that slides as it touches, with regularised Coulomb friction (mu = 0.6,
+    /// v_eps = 1 cm/s, along -v): its force leans up to atan(0.6) = 31 degrees off the
+    /// normal, yet n_c(0) is the normal (the force's component along v taken out), at a
+    /// well-defined slide (2 cm/s) and at a slow creep (3 mm/s, w = 0.9 of it taken out).
+    /// A tool at rest keeps the force as it is (initial_normal_is_the_mean_force_...).
+    #[test]
+    fn initial_normal_of_a_sliding_tool_is_the_force_without_its_friction() {
+        let n = Vector3::new(0.0, 0.643, -0.766).normalize();
+        let (t1, t2) = plane_axes(&n);
+        let p = NormalEstimatorParams { debounce: 0.8, ..Default::default() };
+        for (speed, dir, bound) in [(0.02, t1, 0.15), (0.003, (t1 - 2.0 * t2).normalize(), 1.2)] {
+            let v: Vector3<f64> = speed * dir;
+            let mu = 0.6 * speed / (speed * speed + 0.01f64 * 0.01).sqrt();
+            let f = -PRESS * n - mu * PRESS * dir;
+            let mut h = Harness::with_params::<NormalEstimatorBlock>(p.clone(), DT);
+            let mut k = 0;
+            while !h.bool("contact") {
+                tick(&mut h, v, f, 1.0);
+                h.output();
+                k += 1;
+                assert!(k < 2000, "no contact");
+            }
+            let raw = deg(angle_between(&(-f).normalize(), &n));
+            let err = deg(angle_between(&h.vec3("n_c"), &n));
+            eprintln!("sliding at {speed} m/s: the force {raw:.2} deg off the normal, n_c(0) {err:.3} deg");
+            assert!(raw > 9.0, "{raw}");
+            assert!(err < bound, "n_c(0) {err} deg off at {speed} m/s");
+        }
+    }
+
+    #[test]
+    fn without_friction_keeps_a_static_force_and_the_normal_of_a_sliding_one() {
+        let f = Vector3::new(1.0, -2.0, 9.0);
+        assert_eq!(without_friction(&f, &Vector3::zeros(), SLIDE_SPEED), f);
+        assert_eq!(without_friction(&f, &Vector3::new(f64::NAN, 0.0, 0.0), SLIDE_SPEED), f);
+        // Sliding along x at 100 v_s: 1e-4 of the x component left, the rest untouched.
+        let g = without_friction(&f, &Vector3::new(0.1, 0.0, 0.0), SLIDE_SPEED);
+        assert!((g - Vector3::new(1e-4, -2.0, 9.0)).norm() < 1e-6, "{g}");
     }
 
     #[test]

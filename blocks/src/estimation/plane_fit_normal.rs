@@ -150,6 +150,7 @@ impl BlockKind for PlaneFitNormalBlock {
             debounce: p.debounce,
             force_tau: p.force_tau,
             n_init: n,
+            slide_speed: super::normal_estimator::SLIDE_SPEED,
         });
         Ok(Self {
             contact,
