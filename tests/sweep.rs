@@ -213,9 +213,10 @@ fn envelope_ci_subset_passes() {
 /// rose only with a pattern and the DMP's anchor stopped following the still tool). The two
 /// `crossed` ones failed until the contact thresholds were under 2 N (the window's 2 N
 /// figure-8 never made contact) and the first pattern's Omega was corrected by its extrema.
-/// A material one (a surface five times stiffer) and the random grab to a 2.21 s figure-8,
-/// which failed until eq. (4)'s rise was timed in periods.
-const CI_SUBSET: [&str; 20] = [
+/// Two material ones (a surface five times stiffer; friction 0.6, whose normal was 5.96 deg off
+/// 1 s after the re-contact until n_c(0) was the force without its friction) and the random
+/// grab to a 2.21 s figure-8, which failed until eq. (4)'s rise was timed in periods.
+const CI_SUBSET: [&str; 21] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -235,5 +236,6 @@ const CI_SUBSET: [&str; 20] = [
     "cross_window_x_figure8_2N_T5",
     "cross_figure8_3cm_T6",
     "material_stiffness_1e5",
+    "material_friction_0.6",
     "rnd_grab_table_circle11cm_T3.88_18.2N_grab54_figure8_T2.21_s3566",
 ];

@@ -25,7 +25,16 @@
 //!   it is known), then descend along `n_h` at constant `approach_speed`:
 //!   `p_ref = p_a + n_h approach_speed (t - t_1 - T_m)`, `v_ref = n_h approach_speed`,
 //!   `F_ref = F_d` (so the tool presses as it touches), `hold = true`, until `contact` is
-//!   true; then (still `mode` 2, `hold = true`) the reference blends from the contact point
+//!   true. With `slide_speed > 0`, from the tick the tool touches (`|F_c'| >= touch_force`)
+//!   the reference also slides along the unit `d = n_h x F_c' / |n_h x F_c'|` (signed toward
+//!   `p_d`; the held plane's direction toward `p_d` if `F_c'` is along `n_h`): speed rising
+//!   to `slide_speed` over `slide_ramp` (minimum-jerk), falling the same way once
+//!   `slide_length` is covered. Pushed along `n_h`, the tool feels a force in the plane of
+//!   `n_h` and the touched surface's normal, so `d` lies in both planes: the slide neither
+//!   climbs nor descends the surface (no normal force from the held frame's position
+//!   control), and the normal estimator's window sees the tool sliding at a well-defined
+//!   velocity, its friction along it (which the estimator takes out; a tool at rest would
+//!   feel a force anywhere in the friction cone; README: deviations); then (still `mode` 2, `hold = true`) the reference blends from the contact point
 //!   onto `p_d` over `engage_time` (minimum-jerk): the new normal estimate has just rotated
 //!   `p_d`, and a jump would read as a large tracking error; then back to run (`hold = false`).
 //!   Descending onto `p_d` rather than where the tool was lifted puts the tool where the task
@@ -76,6 +85,9 @@
 //! | `learn_in_contact` | false | | `hold` stays true in run mode until the first touch |
 //! | `touch_force` | 1 | N | `|F_c'|` of the first touch |
 //! | `touch_tau` | 0.05 | s | time constant of the low-pass `F_c'` (0: the raw `F_c`) |
+//! | `slide_speed` | 0 | m/s | slide of a touching re-approach along the level line (0: none) |
+//! | `slide_length` | 0.03 | m | longest slide |
+//! | `slide_ramp` | 0.1 | s | rise and fall time of the slide's speed (> 0) |
 
 use crate::math::lowpass;
 use nalgebra::Vector3;

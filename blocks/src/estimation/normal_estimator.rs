@@ -17,10 +17,15 @@
 //! - **Contact** is detected on `|F_c|` with hysteresis: it turns on once
 //!   `|F_c| >= contact_on` for `debounce` seconds without a break and off once
 //!   `|F_c| < contact_off` for `debounce` seconds. At each new contact `n_c` is
-//!   re-initialised from the force, `n_c = -F / |F|` with `F` the mean of `F_c`
-//!   over the second half of the debounce window (a tool that slid as it touched, friction
-//!   tilting `F_c`, has settled by then) (eq. (1)'s `n_c(0)`, averaged against sensor
-//!   noise), and `L_n` is reset to zero.
+//!   re-initialised from the force, `n_c = -F / |F|` with `F` the mean over the second half
+//!   of the debounce window (the first impact has passed by then) of `F_c` without its
+//!   friction, [`without_friction`]: `F_c - v (F_c . v) / (|v|^2 + v_s^2)` (eq. (1)'s
+//!   `n_c(0)`, averaged against sensor noise), and `L_n` is reset to zero. Coulomb friction
+//!   acts along the sliding velocity, so a sliding tool (`|v| >> v_s`) gives the normal
+//!   force whatever the friction coefficient, where `F_c` itself leans by up to `atan(mu)`
+//!   (31 degrees at 0.6); a tool at rest (`|v| << v_s`) keeps `F_c`, which is then
+//!   anywhere in the friction cone: the re-approach slides for that reason
+//!   (`task_supervisor.slide_speed`). Not in the paper (README: deviations).
 //! - **In contact** eqs. (1)-(2) run every tick, also when autonomous
 //!   (`kappa = 1`), so a rotation of the surface is followed.
 //! - **Out of contact** `n_c` and `L_n` are held: a lift-off moves along the
@@ -78,7 +83,9 @@
 //! `contact_on = 1 N`, `contact_off = 0.5 N` (not in the paper: between the low-passed
 //! noise floor, about 0.1 N at 0.5 N of F/T noise per axis, and the smallest demonstrated
 //! force, 2 N; README: deviations), `debounce = 0.01 s`,
-//! `n_init = [0, 0, -1]`.
+//! `n_init = [0, 0, -1]`, `slide_speed` `v_s = 1 mm/s` (ten times a re-contact's
+//! pressing-in speed, about 0.1 mm/s, whose direction is the normal's; a twentieth of the
+//! re-approach's slide).
 
 use super::rotation::{min_rotation, task_frame};
 use crate::math::lowpass;
@@ -110,7 +117,8 @@ pub struct NormalEstimatorConfig {
 }
 
 /// The default `v_s` of [`without_friction`] (m/s): ten times the tool's pressing-in speed
-/// on a re-contact (0.1 mm/s), a tenth of the re-approach's slide (2 cm/s).
+/// on a re-contact (about 0.1 mm/s, along the normal: taking the force out along it would
+/// tilt the estimate), a twentieth of the re-approach's slide (2 cm/s).
 pub const SLIDE_SPEED: f64 = 1e-3;
 
 /// `f` without its component along the tool's velocity `v`, weighted by how surely the tool
