@@ -34,9 +34,10 @@
 //!   climbs nor descends the surface (no normal force from the held frame's position
 //!   control), and the normal estimator's window sees the tool sliding at a well-defined
 //!   velocity, its friction along it (which the estimator takes out; a tool at rest would
-//!   feel a force anywhere in the friction cone; README: deviations); then (still `mode` 2, `hold = true`) the reference blends from the contact point
-//!   onto `p_d` over `engage_time` (minimum-jerk): the new normal estimate has just rotated
-//!   `p_d`, and a jump would read as a large tracking error; then back to run (`hold = false`).
+//!   feel a force anywhere in the friction cone; README: deviations). Then (still `mode`
+//!   2, `hold = true`) the reference blends from the contact point onto `p_d` over
+//!   `engage_time` (minimum-jerk): the new normal estimate has just rotated `p_d`, and a
+//!   jump would read as a large tracking error; then back to run (`hold = false`).
 //!   Descending onto `p_d` rather than where the tool was lifted puts the tool where the task
 //!   resumes: after a rotation of the surface about `p_t`, `p_d` rotated lies on the new plane.
 //!   If `pause` turns true again while re-approaching, a new lift starts from the current
@@ -946,5 +947,8 @@ mod tests {
         assert_eq!(err(TaskSupervisorParams { approach_speed: f64::NAN, ..Default::default() }), "approach_speed");
         assert_eq!(err(TaskSupervisorParams { approach_timeout: 0.0, ..Default::default() }), "approach_timeout");
         assert_eq!(err(TaskSupervisorParams { contact_timeout: -1.0, ..Default::default() }), "contact_timeout");
+        assert_eq!(err(TaskSupervisorParams { slide_speed: -0.02, ..Default::default() }), "slide_speed");
+        assert_eq!(err(TaskSupervisorParams { slide_length: f64::NAN, ..Default::default() }), "slide_length");
+        assert_eq!(err(TaskSupervisorParams { slide_ramp: 0.0, ..Default::default() }), "slide_ramp");
     }
 }

@@ -925,6 +925,7 @@ mod tests {
             ("contact_off", NormalEstimatorParams { contact_off: 3.0, ..Default::default() }),
             ("debounce", NormalEstimatorParams { debounce: -1.0, ..Default::default() }),
             ("n_init", NormalEstimatorParams { n_init: [0.0; 3], ..Default::default() }),
+            ("slide_speed", NormalEstimatorParams { slide_speed: 0.0, ..Default::default() }),
         ];
         for (name, p) in bad {
             let e = NormalEstimatorBlock::build(p, &ctx).err().expect(name);
