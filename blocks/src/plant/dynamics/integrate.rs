@@ -124,8 +124,9 @@ pub struct ArmSim {
     /// Sub-steps the last step took.
     pub last_substeps: usize,
     kin: Kinematics,
-    /// The configuration `kin` and `m_at` are valid at (`None`: not computed yet).
-    kin_at: Option<DVector<f64>>,
+    /// The configuration `kin` and `m_at` are valid at (if `kin_ok`).
+    kin_at: DVector<f64>,
+    kin_ok: bool,
     /// The mass matrix at `kin_at`.
     m_at: DMatrix<f64>,
     /// The gravity torques `g(q)` at `kin_at` (from CRBA's composite inertias).
@@ -158,9 +159,9 @@ pub struct ArmSim {
     sum_a: DVector<f64>,
     q0: DVector<f64>,
     qd0: DVector<f64>,
-    /// Buffers for the mobility: a row, and `L^{-1} J_c^T` transposed (3 x n).
+    /// Buffers for the mobility: a row, and `W^T = (L^{-1} J_c^T)^T`, 3 rows of n, row-major.
     row: DVector<f64>,
-    w: nalgebra::Matrix3xX<f64>,
+    w: Vec<f64>,
     /// Largest contact normal force met at a stage of this step (`None`: no contact).
     stage_force: Option<f64>,
     /// A stage of this step had the tip out of a surface.
@@ -231,7 +232,8 @@ impl ArmSim {
             limit_reached: false,
             surface: Surface::none(),
             last_substeps: 0,
-            kin_at: None,
+            kin_at: DVector::zeros(n),
+            kin_ok: false,
             m_at: DMatrix::zeros(n, n),
             grav_at: DVector::zeros(n),
             rnea: RneaWork::new(n),
@@ -256,7 +258,7 @@ impl ArmSim {
             q0: DVector::zeros(n),
             qd0: DVector::zeros(n),
             row: DVector::zeros(n),
-            w: nalgebra::Matrix3xX::zeros(n),
+            w: vec![0.0; 3 * n],
             stage_force: None,
             stage_free: false,
         };
@@ -278,28 +280,26 @@ impl ArmSim {
     /// Kinematics, mass matrix, its factor and gravity torques at `qs` into `kin`, `m_at`,
     /// `m` and `grav_at`, unless they are there already (bit-identical either way).
     fn place_at_qs(&mut self) {
-        if self.kin_at.as_ref() == Some(&self.qs) {
+        if self.kin_ok && self.kin_at.as_slice() == self.qs.as_slice() {
             return;
         }
         self.kin.update(&self.chain, &self.qs);
         crba(&self.kin, &mut self.composite, &mut self.m_at);
         gravity_from_composite(&self.kin, &self.composite, &GRAVITY, &mut self.grav_at);
-        self.m.copy_from(&self.m_at);
+        self.m.as_mut_slice().copy_from_slice(self.m_at.as_slice());
         let n = self.m_at.nrows();
         self.factor_ok = cholesky::factor(self.m.as_mut_slice(), n);
         self.bias_ok = false;
-        match &mut self.kin_at {
-            Some(at) => at.copy_from(&self.qs),
-            None => self.kin_at = Some(self.qs.clone()),
-        }
+        self.kin_at.as_mut_slice().copy_from_slice(self.qs.as_slice());
+        self.kin_ok = true;
     }
 
     /// Advances the state by `dt` with commanded torques `tau` (length n), the
     /// person's force `f_h` at the handle and the contact surface held.
     pub fn step(&mut self, dt: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, surface: &Surface) {
         self.surface = *surface;
-        self.q0.copy_from(&self.q);
-        self.qd0.copy_from(&self.qd);
+        self.q0.as_mut_slice().copy_from_slice(self.q.as_slice());
+        self.qd0.as_mut_slice().copy_from_slice(self.qd.as_slice());
         let mut planned: Option<usize> = None;
         let mut attempt = 0;
         loop {
@@ -310,8 +310,8 @@ impl ArmSim {
             self.stage_free = false;
             self.err_ratio = 0.0;
             // The first stage: at the start state, whatever the sub-step length.
-            self.qs.copy_from(&self.q);
-            self.qds.copy_from(&self.qd);
+            self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
+            self.qds.as_mut_slice().copy_from_slice(self.qd.as_slice());
             let start = self.accel(tau, f_h, t_h, 1.0 / 6.0, true);
             let steps = match planned {
                 Some(s) => s,
@@ -354,8 +354,8 @@ impl ArmSim {
                 again = again.max(by_error).max(steps + 1);
             }
             planned = Some(again.min(MAX_SUBSTEPS));
-            self.q.copy_from(&self.q0);
-            self.qd.copy_from(&self.qd0);
+            self.q.as_mut_slice().copy_from_slice(self.q0.as_slice());
+            self.qd.as_mut_slice().copy_from_slice(self.qd0.as_slice());
         }
     }
 
@@ -369,69 +369,94 @@ impl ArmSim {
     /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
     /// `h/6 (k_4 - k_5)`, goes into `err_ratio` ([`error_ratio`]).
     fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool) {
-        self.sum_v.copy_from(&self.qd);
-        self.sum_a.copy_from(&self.acc);
+        let n = self.dof();
+        self.sum_v.as_mut_slice().copy_from_slice(self.qd.as_slice());
+        self.sum_a.as_mut_slice().copy_from_slice(self.acc.as_slice());
         for (stage, (c, w)) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
-            self.qds.copy_from(&self.qd);
-            self.qds.axpy(c * h, &self.acc, 1.0);
-            self.sum_v.axpy(w, &self.qds, 1.0);
-            match stage {
-                // Nyström's position for stages 2 and 3: q + h/2 (q̇ + h/4 k_1).
-                0 => {
-                    let ch = c * h;
-                    for i in 0..self.qs.len() {
-                        self.qs[i] = self.q[i] + ch * (self.qd[i] + 0.5 * ch * self.acc[i]);
-                    }
+            let ch = c * h;
+            {
+                let (q, qd, acc) = (&self.q.as_slice()[..n], &self.qd.as_slice()[..n], &self.acc.as_slice()[..n]);
+                let (qs, qds, sum_v) = (
+                    &mut self.qs.as_mut_slice()[..n],
+                    &mut self.qds.as_mut_slice()[..n],
+                    &mut self.sum_v.as_mut_slice()[..n],
+                );
+                for i in 0..n {
+                    qds[i] = qd[i] + ch * acc[i];
+                    sum_v[i] += w * qds[i];
                 }
-                1 => {} // stage 3 shares stage 2's position
-                // Stage 4 at the sub-step's end position q + h/6 (q̇ + 2 Q̇_2 + 2 Q̇_3 + Q̇_4)
-                // = q + h q̇ + h²/6 (k_1 + k_2 + k_3), computed as the update below computes
-                // it (bit for bit): the end state's kinematics, mass matrix and factor are
-                // this stage's (see the module doc for the order this costs).
-                _ => {
-                    self.qs.copy_from(&self.q);
-                    self.qs.axpy(h / 6.0, &self.sum_v, 1.0);
+                match stage {
+                    // Nyström's position for stages 2 and 3: q + h/2 (q̇ + h/4 k_1).
+                    0 => {
+                        for i in 0..n {
+                            qs[i] = q[i] + ch * (qd[i] + 0.5 * ch * acc[i]);
+                        }
+                    }
+                    1 => {} // stage 3 shares stage 2's position
+                    // Stage 4 at the sub-step's end position q + h/6 (q̇ + 2 Q̇_2 + 2 Q̇_3 + Q̇_4)
+                    // = q + h q̇ + h²/6 (k_1 + k_2 + k_3), computed as the update below computes
+                    // it (bit for bit): the end state's kinematics, mass matrix and factor are
+                    // this stage's (see the module doc for the order this costs).
+                    _ => {
+                        let h6 = h / 6.0;
+                        for i in 0..n {
+                            qs[i] = q[i] + h6 * sum_v[i];
+                        }
+                    }
                 }
             }
             self.accel(tau, f_h, t_h, w / 6.0, false);
-            self.sum_a.axpy(w, &self.acc, 1.0);
+            let (acc, sum_a) = (&self.acc.as_slice()[..n], &mut self.sum_a.as_mut_slice()[..n]);
+            for i in 0..n {
+                sum_a[i] += w * acc[i];
+            }
         }
-        self.qd4.copy_from(&self.qds);
-        self.acc4.copy_from(&self.acc);
-        self.q.axpy(h / 6.0, &self.sum_v, 1.0);
-        self.qd.axpy(h / 6.0, &self.sum_a, 1.0);
+        self.qd4.as_mut_slice().copy_from_slice(self.qds.as_slice());
+        self.acc4.as_mut_slice().copy_from_slice(self.acc.as_slice());
+        let h6 = h / 6.0;
         let mut clamped = false;
-        for (i, j) in self.chain.joints.iter().enumerate() {
-            let (mut q, mut qd) = (self.q[i], self.qd[i]);
-            if qd.abs() > j.velocity {
-                qd = qd.clamp(-j.velocity, j.velocity);
-                clamped = true;
+        {
+            let (q, qd) = (&mut self.q.as_mut_slice()[..n], &mut self.qd.as_mut_slice()[..n]);
+            let (sum_v, sum_a) = (&self.sum_v.as_slice()[..n], &self.sum_a.as_slice()[..n]);
+            let (qs, qds) = (&mut self.qs.as_mut_slice()[..n], &mut self.qds.as_mut_slice()[..n]);
+            for (i, j) in self.chain.joints[..n].iter().enumerate() {
+                let (mut qi, mut qdi) = (q[i] + h6 * sum_v[i], qd[i] + h6 * sum_a[i]);
+                if qdi.abs() > j.velocity {
+                    qdi = qdi.clamp(-j.velocity, j.velocity);
+                    clamped = true;
+                }
+                if qi < j.lower {
+                    qi = j.lower;
+                    qdi = qdi.max(0.0);
+                    clamped = true;
+                } else if qi > j.upper {
+                    qi = j.upper;
+                    qdi = qdi.min(0.0);
+                    clamped = true;
+                }
+                q[i] = qi;
+                qd[i] = qdi;
+                qs[i] = qi;
+                qds[i] = qdi;
             }
-            if q < j.lower {
-                q = j.lower;
-                qd = qd.max(0.0);
-                clamped = true;
-            } else if q > j.upper {
-                q = j.upper;
-                qd = qd.min(0.0);
-                clamped = true;
-            }
-            self.q[i] = q;
-            self.qd[i] = qd;
         }
         self.limit_reached |= clamped;
-        self.qs.copy_from(&self.q);
-        self.qds.copy_from(&self.qd);
         self.accel(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false);
         if clamped {
             return; // the stop is not a smooth motion: no error estimate across it
         }
         // e_q = h/6 (q̇_4 - q̇_1), e_q̇ = h/6 (q̈_4 - q̈_5), seen at the tip: J_c e.
         let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
-        for (i, s) in self.kin.s.iter().enumerate() {
+        let (qd4, qd, acc4, acc) = (
+            &self.qd4.as_slice()[..n],
+            &self.qd.as_slice()[..n],
+            &self.acc4.as_slice()[..n],
+            &self.acc.as_slice()[..n],
+        );
+        for (i, s) in self.kin.s[..n].iter().enumerate() {
             let col = s.point_velocity(&self.tip_s);
-            dp += col * (h / 6.0 * (self.qd4[i] - self.qd[i]));
-            dv += col * (h / 6.0 * (self.acc4[i] - self.acc[i]));
+            dp += col * (h6 * (qd4[i] - qd[i]));
+            dv += col * (h6 * (acc4[i] - acc[i]));
         }
         let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv);
         self.err_ratio = self.err_ratio.max(r);
@@ -454,26 +479,32 @@ impl ArmSim {
     ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
         let n = self.dof();
         self.place_at_qs();
-        if !(self.bias_ok && self.bias_qd == self.qds) {
+        if !(self.bias_ok && self.bias_qd.as_slice() == self.qds.as_slice()) {
             rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
-            self.bias_qd.copy_from(&self.qds);
+            self.bias_qd.as_mut_slice().copy_from_slice(self.qds.as_slice());
             self.bias_v_last = self.rnea.v[n - 1];
             self.bias_ok = true;
         }
         let v_last = self.bias_v_last;
         let compensate = self.gravity_compensation;
         let track = weight != 0.0;
-        for (i, (joint, tau_i)) in self.chain.joints.iter().zip(tau).enumerate() {
-            let effort = joint.effort;
-            let g_i = if compensate { self.grav_at[i] } else { 0.0 };
-            let mut tau_m = tau_i + g_i;
+        let d = self.joint_damping;
+        let (joints, tau) = (&self.chain.joints[..n], &tau[..n]);
+        let (grav, bias, qds) = (&self.grav_at.as_slice()[..n], &self.bias.as_slice()[..n], &self.qds.as_slice()[..n]);
+        let (applied, acc) = (&mut self.tau_applied.as_mut_slice()[..n], &mut self.acc.as_mut_slice()[..n]);
+        let mut saturated = false;
+        for i in 0..n {
+            let effort = joints[i].effort;
+            let g_i = if compensate { grav[i] } else { 0.0 };
+            let mut tau_m = tau[i] + g_i;
             if tau_m.abs() > effort {
                 tau_m = tau_m.clamp(-effort, effort);
-                self.limit_reached |= track;
+                saturated = true;
             }
-            self.tau_applied[i] += weight * (tau_m - g_i);
-            self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
+            applied[i] += weight * (tau_m - g_i);
+            acc[i] = tau_m - bias[i] - d * qds[i];
         }
+        self.limit_reached |= saturated && track;
         let tip = self.kin.point_on_last(&self.chain.tip.pos);
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
@@ -494,14 +525,14 @@ impl ArmSim {
         let handle = self.kin.point_on_last(&self.handle);
         let mut wrench = Spatial::force_at(&tip, &f_c) + Spatial::force_at(&handle, f_h);
         wrench.ang += t_h;
-        for (a, s) in self.acc.iter_mut().zip(&self.kin.s) {
+        for (a, s) in self.acc.as_mut_slice()[..n].iter_mut().zip(&self.kin.s[..n]) {
             *a += s.dot(&wrench);
         }
         // q̈ = M^{-1} rhs with the factor of the state.
         if self.factor_ok {
             cholesky::solve(self.m.as_slice(), n, self.acc.as_mut_slice());
         }
-        if !self.factor_ok || self.acc.iter().any(|x| !x.is_finite()) {
+        if !self.factor_ok || self.acc.as_slice().iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
             return mobility
                 .then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
@@ -530,19 +561,22 @@ impl ArmSim {
             }
             mob.tr_minv += sum;
         }
-        for (i, s) in self.kin.s.iter().enumerate() {
-            self.w.column_mut(i).copy_from(&s.point_velocity(tip));
+        let w = &mut self.w[..3 * n];
+        for (i, s) in self.kin.s[..n].iter().enumerate() {
+            let col = s.point_velocity(tip);
+            (w[i], w[n + i], w[2 * n + i]) = (col.x, col.y, col.z);
         }
         for axis in 0..3 {
-            for i in 0..n {
-                self.row[i] = self.w[(axis, i)];
-            }
-            cholesky::forward(self.m.as_slice(), n, self.row.as_mut_slice());
-            for i in 0..n {
-                self.w[(axis, i)] = self.row[i];
-            }
+            cholesky::forward(self.m.as_slice(), n, &mut w[axis * n..(axis + 1) * n]);
         }
-        mob.a = Matrix3::from_fn(|r, c| self.w.row(r).dot(&self.w.row(c))); // W W^T, not allocating
+        let dot = |r: usize, c: usize| {
+            let mut s = 0.0;
+            for i in 0..n {
+                s += w[r * n + i] * w[c * n + i];
+            }
+            s
+        };
+        mob.a = Matrix3::from_fn(|r, c| dot(r, c)); // W W^T
         mob
     }
 
@@ -550,11 +584,11 @@ impl ArmSim {
     /// surface of the last step (none before the first step).
     pub fn observe(&mut self, obs: &mut Observation) {
         let n = self.dof();
-        self.qs.copy_from(&self.q);
+        self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
         self.place_at_qs();
         // The bodies' twists: the last RNEA's (at this state after a step, bit for bit
         // what `velocities` gives), else computed.
-        if !(self.bias_ok && self.bias_qd == self.qd) {
+        if !(self.bias_ok && self.bias_qd.as_slice() == self.qd.as_slice()) {
             self.kin.velocities(&self.qd, &mut self.rnea.v);
         }
         let v_last = self.rnea.v[n - 1];
@@ -564,7 +598,7 @@ impl ArmSim {
         obs.v = v_last.point_velocity(&tip.pos);
         obs.w = v_last.ang;
         self.kin.jacobian(&tip.pos, &mut obs.jac);
-        obs.m.copy_from(&self.m_at);
+        obs.m.as_mut_slice().copy_from_slice(self.m_at.as_slice());
         ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
         obs.handle_p = self.kin.point_on_last(&self.handle);
         obs.handle_v = v_last.point_velocity(&obs.handle_p);
@@ -574,7 +608,7 @@ impl ArmSim {
     /// Kinetic energy `½ q̇^T M q̇` and potential energy `-Σ m_i gravity · c_i`
     /// (zero at the base origin's height) at the current state (J).
     pub fn energy(&mut self) -> (f64, f64) {
-        self.qs.copy_from(&self.q);
+        self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
         self.place_at_qs();
         self.m_at.mul_to(&self.qd, &mut self.acc);
         let kinetic = 0.5 * self.qd.dot(&self.acc);
