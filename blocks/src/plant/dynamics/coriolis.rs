@@ -25,6 +25,17 @@ pub fn ctqd(kin: &Kinematics, v: &[Spatial], out: &mut DVector<f64>) {
     }
 }
 
+/// [`ctqd`] with the bodies' momenta `iv[k] = I_k v_k` given (the last
+/// [`super::rnea::RneaWork`]'s at the same state): the same operations, bit for bit.
+pub fn ctqd_from_momenta(kin: &Kinematics, v: &[Spatial], iv: &[Spatial], out: &mut DVector<f64>) {
+    let n = kin.s.len();
+    let mut h = Spatial::zero();
+    for k in (0..n).rev() {
+        h += iv[k];
+        out[k] = if k == 0 { 0.0 } else { -h.dot(&kin.s[k].cross_motion(&v[k - 1])) };
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,6 +66,13 @@ mod tests {
         k.velocities(&qd, &mut v);
         let mut out = DVector::zeros(7);
         ctqd(&k, &v, &mut out);
+        // From an RNEA's momenta at the same state: the same numbers.
+        let mut w = crate::plant::dynamics::rnea::RneaWork::new(7);
+        let mut tau = DVector::zeros(7);
+        crate::plant::dynamics::rnea::rnea(&k, &qd, None, &nalgebra::Vector3::zeros(), &mut w, &mut tau);
+        let mut from_rnea = DVector::zeros(7);
+        ctqd_from_momenta(&k, &w.v, &w.iv, &mut from_rnea);
+        assert_eq!(from_rnea, out);
         let eps = 1e-6;
         for i in 0..7 {
             let (mut qp, mut qm) = (q.clone(), q.clone());

@@ -80,11 +80,12 @@
 
 use super::cholesky;
 use super::contact::Surface;
-use super::coriolis::ctqd;
+use super::coriolis::{ctqd, ctqd_from_momenta};
 use super::crba::crba;
 use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity_from_composite, rnea, RneaWork, GRAVITY};
+use super::slow_history::SlowHistory;
 use super::spatial::{Spatial, SpatialInertia};
 use super::step_size::{
     crosses, error_ratio, fastest_mode, planned_normal_force, substeps_for, substeps_for_error, Mobility,
@@ -95,6 +96,17 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// A step is redone when a stage's contact makes the fastest-mode bound exceed
 /// `STIFF_BOUND` by this factor with the planned sub-steps.
 const RETRY_SLACK: f64 = 1.5;
+
+/// Where a stage takes `M`, `g` and `C q̇` from ([`ArmSim::stage_n`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mode {
+    /// Computed at the stage's state.
+    Exact,
+    /// Extrapolated to the sub-step's midpoint (stages 2 and 3).
+    Mid,
+    /// At the stage's configuration but `C q̇`, extrapolated to the sub-step's end (stage 4).
+    End,
+}
 
 /// The arm's state, parameters and workspaces.
 #[derive(Clone, Debug)]
@@ -162,6 +174,27 @@ pub struct ArmSim {
     /// Buffers for the mobility: a row, and `W^T = (L^{-1} J_c^T)^T`, 3 rows of n, row-major.
     row: DVector<f64>,
     w: Vec<f64>,
+    /// Extrapolate `M`, `g` and `C q̇ + g` to the midpoint stages from the history (true
+    /// by default; false: compute them there, two kinematics + mass matrix + factor per sub-step).
+    pub extrapolate_midpoint: bool,
+    /// `M`, `g`, `C q̇ + g` at the last sub-step boundaries ([`SlowHistory`]).
+    hist: SlowHistory,
+    /// The poses and joint twists at the midpoint stages' configuration.
+    kin_mid: Kinematics,
+    /// This sub-step's midpoint: the extrapolated factor of `M` (`mid_ok` if positive
+    /// definite), `g` and `C q̇ + g`; `mid` if stages 2 and 3 use them.
+    m_mid: DMatrix<f64>,
+    mid_ok: bool,
+    mid: bool,
+    grav_mid: DVector<f64>,
+    bias_mid: DVector<f64>,
+    /// Stage 2's acceleration; the extrapolation to the sub-step's end (`M`, `g`, `C q̇`:
+    /// stage 4's `C q̇`, and the midpoint's error); stage 4's `C q̇ + g`.
+    k2: DVector<f64>,
+    bias4: DVector<f64>,
+    m_x: DMatrix<f64>,
+    grav_x: DVector<f64>,
+    bias_x: DVector<f64>,
     /// Largest contact normal force met at a stage of this step (`None`: no contact).
     stage_force: Option<f64>,
     /// A stage of this step had the tip out of a surface.
@@ -221,6 +254,7 @@ impl ArmSim {
         }
         let mut sim = Self {
             kin: Kinematics::new(&chain),
+            kin_mid: Kinematics::new(&chain),
             chain,
             q: DVector::from_column_slice(q0),
             qd: DVector::zeros(n),
@@ -261,6 +295,18 @@ impl ArmSim {
             w: vec![0.0; 3 * n],
             stage_force: None,
             stage_free: false,
+            extrapolate_midpoint: true,
+            hist: SlowHistory::new(n),
+            m_mid: DMatrix::zeros(n, n),
+            mid_ok: false,
+            mid: false,
+            grav_mid: DVector::zeros(n),
+            bias_mid: DVector::zeros(n),
+            k2: DVector::zeros(n),
+            bias4: DVector::zeros(n),
+            m_x: DMatrix::zeros(n, n),
+            grav_x: DVector::zeros(n),
+            bias_x: DVector::zeros(n),
         };
         sim.qs.copy_from(&sim.q);
         sim.place_at_qs();
@@ -312,7 +358,20 @@ impl ArmSim {
             // The first stage: at the start state, whatever the sub-step length.
             self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
             self.qds.as_mut_slice().copy_from_slice(self.qd.as_slice());
+            // The history continues if this state is the last step's end (its kinematics and
+            // bias cached), else it starts here.
+            let continues = self.kin_ok
+                && self.bias_ok
+                && self.kin_at.as_slice() == self.q.as_slice()
+                && self.bias_qd.as_slice() == self.qd.as_slice();
             let start = self.accel(tau, f_h, t_h, 1.0 / 6.0, true);
+            if attempt == 1 {
+                if !continues {
+                    self.hist.clear();
+                    self.push_boundary(0.0);
+                }
+                self.hist.mark();
+            }
             let steps = match planned {
                 Some(s) => s,
                 None => {
@@ -354,6 +413,7 @@ impl ArmSim {
                 again = again.max(by_error).max(steps + 1);
             }
             planned = Some(again.min(MAX_SUBSTEPS));
+            self.hist.rollback();
             self.q.as_mut_slice().copy_from_slice(self.q0.as_slice());
             self.qd.as_mut_slice().copy_from_slice(self.qd0.as_slice());
         }
@@ -369,7 +429,35 @@ impl ArmSim {
     /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
     /// `h/6 (k_4 - k_5)`, goes into `err_ratio` ([`error_ratio`]).
     fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool) {
-        let n = self.dof();
+        // The LWR's 7 joints at a compile-time size (the loops unrolled), the same body.
+        match self.dof() {
+            7 => self.substep_n(h, tau, f_h, t_h, last, 7),
+            n => self.substep_n(h, tau, f_h, t_h, last, n),
+        }
+    }
+
+    #[inline(always)]
+    fn substep_n(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool, n: usize) {
+        // Stages 2 to 4: M, g and C q̇ extrapolated from the last boundaries, if there are
+        // three and the extrapolated M at the midpoint is positive definite.
+        self.mid = false;
+        if self.extrapolate_midpoint
+            && self.hist.extrapolate_mid_end(
+                h,
+                [self.m_mid.as_mut_slice(), self.grav_mid.as_mut_slice(), self.bias_mid.as_mut_slice()],
+                [self.m_x.as_mut_slice(), self.grav_x.as_mut_slice(), self.bias_x.as_mut_slice()],
+            )
+        {
+            self.mid_ok = cholesky::factor(self.m_mid.as_mut_slice(), n);
+            self.mid = self.mid_ok;
+            if self.mid {
+                let (b, g) = (&mut self.bias_mid.as_mut_slice()[..n], &self.grav_mid.as_slice()[..n]);
+                for i in 0..n {
+                    b[i] += g[i]; // C q̇ + g
+                }
+            }
+        }
+        let mid = self.mid;
         self.sum_v.as_mut_slice().copy_from_slice(self.qd.as_slice());
         self.sum_a.as_mut_slice().copy_from_slice(self.acc.as_slice());
         for (stage, (c, w)) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
@@ -405,7 +493,18 @@ impl ArmSim {
                     }
                 }
             }
-            self.accel(tau, f_h, t_h, w / 6.0, false);
+            let mode = match (mid, stage) {
+                (false, _) => Mode::Exact,
+                (true, 2) => Mode::End,
+                (true, _) => Mode::Mid,
+            };
+            if mid && stage == 0 {
+                self.kin_mid.update_frames(&self.chain, &self.qs);
+            }
+            self.stage_n(tau, f_h, t_h, w / 6.0, false, mode, n);
+            if mid && stage == 0 {
+                self.k2.as_mut_slice().copy_from_slice(self.acc.as_slice());
+            }
             let (acc, sum_a) = (&self.acc.as_slice()[..n], &mut self.sum_a.as_mut_slice()[..n]);
             for i in 0..n {
                 sum_a[i] += w * acc[i];
@@ -441,10 +540,16 @@ impl ArmSim {
             }
         }
         self.limit_reached |= clamped;
-        self.accel(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false);
+        self.stage_n(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false, Mode::Exact, n);
         if clamped {
-            return; // the stop is not a smooth motion: no error estimate across it
+            // The stop is not a smooth motion: no error estimate across it, and the
+            // history starts again at the stopped state.
+            self.hist.clear();
+            self.push_boundary(0.0);
+            return;
         }
+        let r_mid = if mid { self.midpoint_error(h, n) } else { 0.0 };
+        self.push_boundary(h);
         // e_q = h/6 (q̇_4 - q̇_1), e_q̇ = h/6 (q̈_4 - q̈_5), seen at the tip: J_c e.
         let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
         let (qd4, qd, acc4, acc) = (
@@ -458,8 +563,65 @@ impl ArmSim {
             dp += col * (h6 * (qd4[i] - qd[i]));
             dv += col * (h6 * (acc4[i] - acc[i]));
         }
-        let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv);
+        let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv) + r_mid;
         self.err_ratio = self.err_ratio.max(r);
+    }
+
+    /// The end state's `M`, `g` and `C q̇ + g` (exact, cached) into the history, `gap`
+    /// after the last boundary.
+    fn push_boundary(&mut self, gap: f64) {
+        self.hist.push(gap, self.m_at.as_slice(), self.grav_at.as_slice(), self.bias.as_slice());
+    }
+
+    /// The error ratio ([`error_ratio`]) of the midpoint stages' extrapolation in a
+    /// sub-step of `h`: the extrapolation's error at the end (`m_x`, `grav_x`, `bias_x`),
+    /// against the exact values there, times [`SlowHistory::error_scale`] estimates it at
+    /// the midpoint as a torque error `e = (g - g̃) [compensated] - (C q̇ + g - C̃q̇ - g̃) - (M - M̃) k_2`;
+    /// through `M^{-1}` an error `e_a` of stages 2 and 3, so `h²/3 e_a` in the end position
+    /// and `2h/3 e_a` in the end velocity, seen at the tip. (Stage 4's extrapolated `C q̇`
+    /// is in the embedded estimate: `k_5` has the exact one at the same position.)
+    #[inline(always)]
+    fn midpoint_error(&mut self, h: f64, n: usize) -> f64 {
+        let Some(scale) = self.hist.error_scale(h) else {
+            return 0.0;
+        };
+        let (m, mx, k2) = (&self.m_at.as_slice()[..n * n], &self.m_x.as_slice()[..n * n], &self.k2.as_slice()[..n]);
+        let (g, gx, b, cvx) = (
+            &self.grav_at.as_slice()[..n],
+            &self.grav_x.as_slice()[..n],
+            &self.bias.as_slice()[..n],
+            &self.bias_x.as_slice()[..n],
+        );
+        let comp = if self.gravity_compensation { 1.0 } else { 0.0 };
+        let e = &mut self.row.as_mut_slice()[..n];
+        for i in 0..n {
+            let dg = g[i] - gx[i];
+            e[i] = comp * dg - (b[i] - g[i] - cvx[i] + dg);
+        }
+        // - (M - M̃) k_2 from the lower triangles.
+        for j in 0..n {
+            let dm = m[j + n * j] - mx[j + n * j];
+            e[j] -= dm * k2[j];
+            for i in j + 1..n {
+                let dm = m[i + n * j] - mx[i + n * j];
+                e[i] -= dm * k2[j];
+                e[j] -= dm * k2[i];
+            }
+        }
+        for e_i in e.iter_mut() {
+            *e_i *= scale;
+        }
+        if !self.factor_ok {
+            return f64::INFINITY;
+        }
+        cholesky::solve(self.m.as_slice(), n, e);
+        let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
+        for (s, e_i) in self.kin.s[..n].iter().zip(e.iter()) {
+            let col = s.point_velocity(&self.tip_s);
+            dp += col * (h * h / 3.0 * e_i);
+            dv += col * (2.0 * h / 3.0 * e_i);
+        }
+        error_ratio(&self.surface, self.f_n_s, &dp, &dv)
     }
 
     /// `q̈` at the stage state `(qs, qds)` into `acc`; adds `weight (τ_m - g)` to
@@ -477,20 +639,68 @@ impl ArmSim {
         weight: f64,
         mobility: bool,
     ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
-        let n = self.dof();
-        self.place_at_qs();
-        if !(self.bias_ok && self.bias_qd.as_slice() == self.qds.as_slice()) {
-            rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
-            self.bias_qd.as_mut_slice().copy_from_slice(self.qds.as_slice());
-            self.bias_v_last = self.rnea.v[n - 1];
-            self.bias_ok = true;
+        match self.dof() {
+            7 => self.stage_n(tau, f_h, t_h, weight, mobility, Mode::Exact, 7),
+            n => self.stage_n(tau, f_h, t_h, weight, mobility, Mode::Exact, n),
         }
-        let v_last = self.bias_v_last;
+    }
+
+    /// [`ArmSim::accel`] with the slow terms from where `mode` says: [`Mode::Mid`] the
+    /// kinematics in `kin_mid` (poses and twists only, placed by the caller), `M`'s factor,
+    /// `g` and `C q̇ + g` the history's extrapolation to the midpoint (`m_mid`, `grav_mid`,
+    /// `bias_mid`); [`Mode::End`] everything at the stage's configuration but `C q̇`, the
+    /// extrapolation to the sub-step's end (`bias_x`). The contact is exact in every mode.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn stage_n(
+        &mut self,
+        tau: &[f64],
+        f_h: &Vector3<f64>,
+        t_h: &Vector3<f64>,
+        weight: f64,
+        mobility: bool,
+        mode: Mode,
+        n: usize,
+    ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
+        let twist = |kin: &Kinematics, qds: &DVector<f64>| {
+            let mut v = Spatial::zero();
+            for (s, qd) in kin.s[..n].iter().zip(&qds.as_slice()[..n]) {
+                v = v.add_scaled(s, *qd);
+            }
+            v
+        };
+        let v_last = match mode {
+            Mode::Mid => twist(&self.kin_mid, &self.qds),
+            Mode::End => {
+                self.place_at_qs();
+                let (b, g, cv) =
+                    (&mut self.bias4.as_mut_slice()[..n], &self.grav_at.as_slice()[..n], &self.bias_x.as_slice()[..n]);
+                for i in 0..n {
+                    b[i] = cv[i] + g[i];
+                }
+                twist(&self.kin, &self.qds)
+            }
+            Mode::Exact => {
+                self.place_at_qs();
+                if !(self.bias_ok && self.bias_qd.as_slice() == self.qds.as_slice()) {
+                    rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
+                    self.bias_qd.as_mut_slice().copy_from_slice(self.qds.as_slice());
+                    self.bias_v_last = self.rnea.v[n - 1];
+                    self.bias_ok = true;
+                }
+                self.bias_v_last
+            }
+        };
         let compensate = self.gravity_compensation;
         let track = weight != 0.0;
         let d = self.joint_damping;
         let (joints, tau) = (&self.chain.joints[..n], &tau[..n]);
-        let (grav, bias, qds) = (&self.grav_at.as_slice()[..n], &self.bias.as_slice()[..n], &self.qds.as_slice()[..n]);
+        let (grav, bias) = match mode {
+            Mode::Mid => (&self.grav_mid, &self.bias_mid),
+            Mode::End => (&self.grav_at, &self.bias4),
+            Mode::Exact => (&self.grav_at, &self.bias),
+        };
+        let (grav, bias, qds) = (&grav.as_slice()[..n], &bias.as_slice()[..n], &self.qds.as_slice()[..n]);
         let (applied, acc) = (&mut self.tau_applied.as_mut_slice()[..n], &mut self.acc.as_mut_slice()[..n]);
         let mut saturated = false;
         for i in 0..n {
@@ -505,7 +715,8 @@ impl ArmSim {
             acc[i] = tau_m - bias[i] - d * qds[i];
         }
         self.limit_reached |= saturated && track;
-        let tip = self.kin.point_on_last(&self.chain.tip.pos);
+        let kin = if mode == Mode::Mid { &self.kin_mid } else { &self.kin };
+        let tip = kin.point_on_last(&self.chain.tip.pos);
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
         self.tip_s = tip;
@@ -522,28 +733,29 @@ impl ArmSim {
             }
         }
         // J_c^T F_c + J_h^T [F_h; T_h] as one wrench about the base origin: one pass over the joints.
-        let handle = self.kin.point_on_last(&self.handle);
+        let handle = kin.point_on_last(&self.handle);
         let mut wrench = Spatial::force_at(&tip, &f_c) + Spatial::force_at(&handle, f_h);
         wrench.ang += t_h;
-        for (a, s) in self.acc.as_mut_slice()[..n].iter_mut().zip(&self.kin.s[..n]) {
+        for (a, s) in self.acc.as_mut_slice()[..n].iter_mut().zip(&kin.s[..n]) {
             *a += s.dot(&wrench);
         }
         // q̈ = M^{-1} rhs with the factor of the state.
-        if self.factor_ok {
-            cholesky::solve(self.m.as_slice(), n, self.acc.as_mut_slice());
+        let (factor, ok) = if mode == Mode::Mid { (&self.m_mid, self.mid_ok) } else { (&self.m, self.factor_ok) };
+        if ok {
+            cholesky::solve(factor.as_slice(), n, self.acc.as_mut_slice());
         }
-        if !self.factor_ok || self.acc.as_slice().iter().any(|x| !x.is_finite()) {
+        if !ok || self.acc.as_slice()[..n].iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
             return mobility
                 .then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
         }
-        mobility.then(|| (self.mobility(&tip), tip, v_tip))
+        mobility.then(|| self.mobility(&tip, n)).map(|m| (m, tip, v_tip))
     }
 
     /// `tr(M^{-1}) = |L^{-1}|²` (Frobenius) and `A = W^T W`, `W = L^{-1} J_c^T`, from
     /// the factor `L` in `m`, `J_c` the linear Jacobian of the tip point `tip`.
-    fn mobility(&mut self, tip: &Vector3<f64>) -> Mobility {
-        let n = self.dof();
+    #[inline(always)]
+    fn mobility(&mut self, tip: &Vector3<f64>, n: usize) -> Mobility {
         let mut mob = Mobility::default();
         // Column c of L^{-1} is zero above row c: the forward solve of e_c from row c on.
         let l = &self.m.as_slice()[..n * n];
@@ -576,7 +788,13 @@ impl ArmSim {
             }
             s
         };
-        mob.a = Matrix3::from_fn(|r, c| dot(r, c)); // W W^T
+        for r in 0..3 {
+            for c in r..3 {
+                let v = dot(r, c); // W W^T, symmetric
+                mob.a[(r, c)] = v;
+                mob.a[(c, r)] = v;
+            }
+        }
         mob
     }
 
@@ -588,7 +806,8 @@ impl ArmSim {
         self.place_at_qs();
         // The bodies' twists: the last RNEA's (at this state after a step, bit for bit
         // what `velocities` gives), else computed.
-        if !(self.bias_ok && self.bias_qd.as_slice() == self.qd.as_slice()) {
+        let cached = self.bias_ok && self.bias_qd.as_slice() == self.qd.as_slice();
+        if !cached {
             self.kin.velocities(&self.qd, &mut self.rnea.v);
         }
         let v_last = self.rnea.v[n - 1];
@@ -599,7 +818,11 @@ impl ArmSim {
         obs.w = v_last.ang;
         self.kin.jacobian(&tip.pos, &mut obs.jac);
         obs.m.as_mut_slice().copy_from_slice(self.m_at.as_slice());
-        ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
+        if cached {
+            ctqd_from_momenta(&self.kin, &self.rnea.v, &self.rnea.iv, &mut obs.ctqd);
+        } else {
+            ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
+        }
         obs.handle_p = self.kin.point_on_last(&self.handle);
         obs.handle_v = v_last.point_velocity(&obs.handle_p);
         obs.f_contact = self.surface.force(&obs.p, &obs.v);

@@ -193,14 +193,25 @@ impl Kinematics {
         // The sizes of the project's arms at a compile-time size (the loop unrolled, no
         // bounds checks); the same body, so the same operations in the same order.
         match self.body.len() {
-            7 => self.update_n(chain, q, 7),
-            6 => self.update_n(chain, q, 6),
-            n => self.update_n(chain, q, n),
+            7 => self.update_n::<true>(chain, q, 7),
+            6 => self.update_n::<true>(chain, q, 6),
+            n => self.update_n::<true>(chain, q, n),
+        }
+    }
+
+    /// The bodies' poses and the joints' twists `s` at `q`, not their inertias (`inertia`
+    /// is left as it was): what the tip's and the handle's positions, velocities and
+    /// Jacobians need. The same poses and twists as [`Kinematics::update`], bit for bit.
+    pub fn update_frames(&mut self, chain: &Chain, q: &DVector<f64>) {
+        match self.body.len() {
+            7 => self.update_n::<false>(chain, q, 7),
+            6 => self.update_n::<false>(chain, q, 6),
+            n => self.update_n::<false>(chain, q, n),
         }
     }
 
     #[inline(always)]
-    fn update_n(&mut self, chain: &Chain, q: &DVector<f64>, n: usize) {
+    fn update_n<const INERTIA: bool>(&mut self, chain: &Chain, q: &DVector<f64>, n: usize) {
         let identity = Matrix3::identity();
         let joints = &chain.joints[..n];
         let q = &q.as_slice()[..n];
@@ -225,7 +236,9 @@ impl Kinematics {
                 }
             };
             s_out[i] = Spatial::new(z, pos.cross(&z));
-            inertia[i] = central[i].in_base(&rot, &pos);
+            if INERTIA {
+                inertia[i] = central[i].in_base(&rot, &pos);
+            }
             let body = Frame { rot, pos };
             bodies[i] = body;
             parent = body;
@@ -373,7 +386,7 @@ mod tests {
         for k in 0..4 {
             let q = DVector::from_vec(vec![0.3, -0.7, 0.5, 1.2, -0.4, 0.9, 0.2]).add_scalar(0.004 * k as f64);
             fixed.update(&c, &q);
-            dynamic.update_n(&c, &q, std::hint::black_box(7));
+            dynamic.update_n::<true>(&c, &q, std::hint::black_box(7));
             assert_eq!((&fixed.body, &fixed.s, &fixed.inertia), (&dynamic.body, &dynamic.s, &dynamic.inertia), "{k}");
         }
     }

@@ -7,6 +7,7 @@
 //! - [`crba`]: composite-rigid-body mass matrix `M`;
 //! - [`coriolis`]: `C(q, q̇)^T q̇` for the momentum observer;
 //! - [`contact`]: penalty contact of the tool tip with a plane;
+//! - [`slow_history`]: `M`, `g`, `C q̇ + g` at the last sub-step boundaries, extrapolated to the midpoint;
 //! - [`cholesky`]: in-place Cholesky factor and solves of `M` (unrolled for 6 and 7 joints; also the controller's);
 //! - [`step_size`]: how many RK4 sub-steps the contact's stiffness needs;
 //! - [`integrate`]: the adaptively sub-stepped RK4 integrator with limits and contact ([`ArmSim`]);
@@ -24,6 +25,7 @@ pub mod integrate;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
+pub mod slow_history;
 pub mod spatial;
 pub mod step_size;
 

@@ -20,13 +20,15 @@ pub const GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 pub struct RneaWork {
     /// Twist of each moving body (base frame), valid after [`rnea`].
     pub v: Vec<Spatial>,
+    /// Momentum `I_i v_i` of each moving body (base frame), valid after [`rnea`].
+    pub iv: Vec<Spatial>,
     f: Vec<Spatial>,
 }
 
 impl RneaWork {
     /// A workspace for `n` joints.
     pub fn new(n: usize) -> Self {
-        Self { v: vec![Spatial::zero(); n], f: vec![Spatial::zero(); n] }
+        Self { v: vec![Spatial::zero(); n], iv: vec![Spatial::zero(); n], f: vec![Spatial::zero(); n] }
     }
 }
 
@@ -61,7 +63,7 @@ fn rnea_n(
 ) {
     let (s_all, inertia, qd) = (&kin.s[..n], &kin.inertia[..n], &qd.as_slice()[..n]);
     let qdd = qdd.map(|a| &a.as_slice()[..n]);
-    let (wv, wf) = (&mut w.v[..n], &mut w.f[..n]);
+    let (wv, wiv, wf) = (&mut w.v[..n], &mut w.iv[..n], &mut w.f[..n]);
     let mut v_prev = Spatial::zero();
     let mut a_prev = Spatial::new(Vector3::zeros(), -gravity);
     for i in 0..n {
@@ -75,6 +77,7 @@ fn rnea_n(
         let iv = inertia[i].apply(&v);
         wf[i] = inertia[i].apply(&a) + v.cross_force(&iv);
         wv[i] = v;
+        wiv[i] = iv;
         v_prev = v;
         a_prev = a;
     }
