@@ -877,6 +877,36 @@ mod tests {
         (worst, t_max)
     }
 
+    /// The midpoint stages from the history's extrapolation follow the exact ones: the free
+    /// fall of [`energy_drift`] over 0.3 s at 4 sub-steps, both ways, the tips within what
+    /// the error control allows each sub-step at the tip (`TOL_TIP`), summed over the sub-steps.
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "long: run with --release")]
+    fn extrapolated_midpoint_follows_the_exact_stages() {
+        let q0 = [0.3, -1.2, 0.5, 1.0, 0.3, -0.8, 0.2];
+        let mut sims = [true, false].map(|extrapolate| {
+            let mut sim = ArmSim::new(lwr_without_limits(), &q0).unwrap();
+            (sim.gravity_compensation, sim.substeps, sim.extrapolate_midpoint) = (false, 4, extrapolate);
+            sim
+        });
+        let (mut worst, mut sub) = (0.0f64, 0usize);
+        for _ in 0..300 {
+            for sim in &mut sims {
+                sim.step(1e-3, &[0.0; 7], &Vector3::zeros(), &Vector3::zeros(), &Surface::none());
+            }
+            sub += sims[0].last_substeps;
+            let tips = sims.each_ref().map(|s| {
+                let mut k = Kinematics::new(&s.chain);
+                k.update(&s.chain, &s.q);
+                k.tip(&s.chain).pos
+            });
+            worst = worst.max((tips[0] - tips[1]).norm());
+        }
+        let bound = sub as f64 * super::super::step_size::TOL_TIP;
+        println!("tips apart by {worst:.3e} m at most over {sub} sub-steps (bound {bound:.1e} m)");
+        assert!(worst > 0.0 && worst < bound, "{worst} m");
+    }
+
     /// Total energy is conserved to 0.1 % of the largest kinetic energy reached (the
     /// energy being exchanged; the potential energy's zero is arbitrary).
     #[test]
