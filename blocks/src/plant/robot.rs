@@ -28,7 +28,9 @@
 //!
 //! `M` by the composite-rigid-body algorithm, `C q̇ + g` by recursive Newton-Euler,
 //! `C^T q̇ = ∂T/∂q` in closed form. Each tick is integrated in Runge-Kutta sub-steps (RK4's
-//! weights, two configurations per sub-step: [`ArmSim`]'s doc) with the inputs held, at
+//! weights; the full dynamics at one configuration per sub-step, the midpoint stages' `M`,
+//! `g` and `C q̇` extrapolated from the last sub-step boundaries, their contact exact:
+//! [`ArmSim`]'s doc) with the inputs held, at
 //! least `substeps`, more when the local error or the contact's stiffness needs them ([`dynamics::step_size`](super::dynamics::step_size)); contact is
 //! evaluated at every stage.
 //! Velocities are clamped at the URDF velocity limits and positions stopped at the

@@ -31,7 +31,7 @@
 //! tolerance (`TOL_FORCE`, 3e-5 N per sub-step). Measured over Experiment 1 and on the
 //! energy test: see `tests/integrator_accuracy.rs` and `free_arm_conserves_energy`.
 //! Against Nyström's stage 4 it saves one kinematics + mass matrix + Cholesky factor
-//! per sub-step (three per sub-step before, two now). After each sub-step the
+//! per sub-step (three per sub-step before, two then; one with the slow terms below). After each sub-step the
 //! joint velocity is clamped to its limit and the position stopped at its limit (an
 //! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
 //! [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
@@ -62,11 +62,38 @@
 //! Free motion and most of the wiping contact at 10 N take one sub-step per millisecond
 //! (Experiment 1: 92 % of its ticks, the rest 2).
 //!
+//! **The slow terms of stages 2 to 4 from the trajectory (issue #10).** `M`, `g` and `C q̇`
+//! change slowly over a sub-step; the contact, the stiff part, does not. The exact `M`, `g`
+//! and `C q̇ + g` of every sub-step boundary are computed anyway (the end state's derivative
+//! `k_5`); [`SlowHistory`] keeps the last three, and their quadratic extrapolation in time
+//! gives stages 2 and 3 their mass matrix (factored once per sub-step), `g` and `C q̇ + g` at
+//! `t + h/2`, and stage 4 its `C q̇` at `t + h` (its `M`, factor and `g` are the end
+//! configuration's, exact). Every stage's contact force, handle wrench and `J^T` stay exact:
+//! stages 2 and 3 take them from the poses and joint twists at `Q_2`
+//! ([`Kinematics::update_frames`], without the inertias). A sub-step then costs one
+//! kinematics + mass matrix + factor (at the end position), one RNEA (the end state's bias),
+//! the midpoint's poses and one more factor, against two and four. The slow part is
+//! integrated as a function of time (Simpson's weights on values accurate to `O(h³)`): third
+//! order in it (on `y' = λ y` with every term slow: `1 + z + z²/2 + z³/6 + 5 z⁴/144`), fourth
+//! in the contact as before. The error control sees the extrapolation: stage 4's
+//! extrapolated `C q̇` against `k_5`'s exact one at the same position is in the embedded
+//! estimate `h/6 (k_4 - k_5)`, and the midpoint's error, estimated from the extrapolation's
+//! error at the end (against the exact values there) times `ω(h/2) / ω(h)` (0.3125 for equal
+//! gaps), goes as a torque error of stages 2 and 3 through `M^{-1}` into the end state, seen
+//! at the tip, and its ratio is added to the embedded estimate's. With fewer than three
+//! boundaries (the start, after a joint stop, a state set from outside) or an extrapolated
+//! `M` that is not positive definite, the stages are computed at their states as before
+//! (always with [`ArmSim::extrapolate_midpoint`] false). Measured: Experiment 1 against the
+//! 16-sub-step reference 0.074 um, 1.60 mN (0.098 um, 4.49 mN with every stage exact);
+//! `free_arm_conserves_energy` 1.33e-4 of the largest kinetic energy (3.6e-7; bound 1e-3);
+//! `extrapolated_midpoint_follows_the_exact_stages`.
+//!
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
 //! configuration-dependent `M(q)`) drifted by 10 % of the kinetic energy over 10 s of a
 //! free, chaotic fall of the LWR at 10 sub-steps per ms; RK4 at 4 sub-steps per ms
-//! keeps it within 3.6e-7 of it with stage 4 at the end position (test
-//! `free_arm_conserves_energy`, bound 1e-3; this doc gave 1e-8 with Nyström's `Q_4`). Its stability bound,
+//! keeps it within 1.33e-4 of it with the extrapolated slow terms, 3.6e-7 with every stage
+//! exact and stage 4 at the end position (test `free_arm_conserves_energy`, bound 1e-3; this
+//! doc gave 1e-8 with Nyström's `Q_4`). Its stability bound,
 //! `|λ h| < 2.78` for real and `|ω h| < 2.8` for oscillatory modes, is wider than
 //! semi-implicit Euler's `|ω h| < 2`. The stiffest modes in the wiping task are the
 //! contact spring (`ω = sqrt(k / m_n)`, `m_n` the tip's effective mass along the normal,
