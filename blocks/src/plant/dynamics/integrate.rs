@@ -31,7 +31,7 @@
 //! tolerance (`TOL_FORCE`, 3e-5 N per sub-step). Measured over Experiment 1 and on the
 //! energy test: see `tests/integrator_accuracy.rs` and `free_arm_conserves_energy`.
 //! Against Nyström's stage 4 it saves one kinematics + mass matrix + Cholesky factor
-//! per sub-step (three per sub-step before, two now). After each sub-step the
+//! per sub-step (three per sub-step before, two then; one with the slow terms below). After each sub-step the
 //! joint velocity is clamped to its limit and the position stopped at its limit (an
 //! inelastic stop: the velocity into the limit is zeroed). Any saturation sets
 //! [`ArmSim::limit_reached`] for the step. Nothing allocates after [`ArmSim::new`].
@@ -62,11 +62,38 @@
 //! Free motion and most of the wiping contact at 10 N take one sub-step per millisecond
 //! (Experiment 1: 92 % of its ticks, the rest 2).
 //!
+//! **The slow terms of stages 2 to 4 from the trajectory (issue #10).** `M`, `g` and `C q̇`
+//! change slowly over a sub-step; the contact, the stiff part, does not. The exact `M`, `g`
+//! and `C q̇ + g` of every sub-step boundary are computed anyway (the end state's derivative
+//! `k_5`); [`SlowHistory`] keeps the last three, and their quadratic extrapolation in time
+//! gives stages 2 and 3 their mass matrix (factored once per sub-step), `g` and `C q̇ + g` at
+//! `t + h/2`, and stage 4 its `C q̇` at `t + h` (its `M`, factor and `g` are the end
+//! configuration's, exact). Every stage's contact force, handle wrench and `J^T` stay exact:
+//! stages 2 and 3 take them from the poses and joint twists at `Q_2`
+//! ([`Kinematics::update_frames`], without the inertias). A sub-step then costs one
+//! kinematics + mass matrix + factor (at the end position), one RNEA (the end state's bias),
+//! the midpoint's poses and one more factor, against two and four. The slow part is
+//! integrated as a function of time (Simpson's weights on values accurate to `O(h³)`): third
+//! order in it (on `y' = λ y` with every term slow: `1 + z + z²/2 + z³/6 + 5 z⁴/144`), fourth
+//! in the contact as before. The error control sees the extrapolation: stage 4's
+//! extrapolated `C q̇` against `k_5`'s exact one at the same position is in the embedded
+//! estimate `h/6 (k_4 - k_5)`, and the midpoint's error, estimated from the extrapolation's
+//! error at the end (against the exact values there) times `ω(h/2) / ω(h)` (0.3125 for equal
+//! gaps), goes as a torque error of stages 2 and 3 through `M^{-1}` into the end state, seen
+//! at the tip, and its ratio is added to the embedded estimate's. With fewer than three
+//! boundaries (the start, after a joint stop, a state set from outside) or an extrapolated
+//! `M` that is not positive definite, the stages are computed at their states as before
+//! (always with [`ArmSim::extrapolate_midpoint`] false). Measured: Experiment 1 against the
+//! 16-sub-step reference 0.074 um, 1.60 mN (0.098 um, 4.49 mN with every stage exact);
+//! `free_arm_conserves_energy` 1.33e-4 of the largest kinetic energy (3.6e-7; bound 1e-3);
+//! `extrapolated_midpoint_follows_the_exact_stages`.
+//!
 //! Why RK4: semi-implicit Euler (first order, and not symplectic for the
 //! configuration-dependent `M(q)`) drifted by 10 % of the kinetic energy over 10 s of a
 //! free, chaotic fall of the LWR at 10 sub-steps per ms; RK4 at 4 sub-steps per ms
-//! keeps it within 3.6e-7 of it with stage 4 at the end position (test
-//! `free_arm_conserves_energy`, bound 1e-3; this doc gave 1e-8 with Nyström's `Q_4`). Its stability bound,
+//! keeps it within 1.33e-4 of it with the extrapolated slow terms, 3.6e-7 with every stage
+//! exact and stage 4 at the end position (test `free_arm_conserves_energy`, bound 1e-3; this
+//! doc gave 1e-8 with Nyström's `Q_4`). Its stability bound,
 //! `|λ h| < 2.78` for real and `|ω h| < 2.8` for oscillatory modes, is wider than
 //! semi-implicit Euler's `|ω h| < 2`. The stiffest modes in the wiping task are the
 //! contact spring (`ω = sqrt(k / m_n)`, `m_n` the tip's effective mass along the normal,
@@ -80,11 +107,12 @@
 
 use super::cholesky;
 use super::contact::Surface;
-use super::coriolis::ctqd;
+use super::coriolis::{ctqd, ctqd_from_momenta};
 use super::crba::crba;
 use super::kinematics::Kinematics;
 use super::model::{Chain, ModelError};
 use super::rnea::{gravity_from_composite, rnea, RneaWork, GRAVITY};
+use super::slow_history::SlowHistory;
 use super::spatial::{Spatial, SpatialInertia};
 use super::step_size::{
     crosses, error_ratio, fastest_mode, planned_normal_force, substeps_for, substeps_for_error, Mobility,
@@ -95,6 +123,17 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 /// A step is redone when a stage's contact makes the fastest-mode bound exceed
 /// `STIFF_BOUND` by this factor with the planned sub-steps.
 const RETRY_SLACK: f64 = 1.5;
+
+/// Where a stage takes `M`, `g` and `C q̇` from ([`ArmSim::stage_n`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mode {
+    /// Computed at the stage's state.
+    Exact,
+    /// Extrapolated to the sub-step's midpoint (stages 2 and 3).
+    Mid,
+    /// At the stage's configuration but `C q̇`, extrapolated to the sub-step's end (stage 4).
+    End,
+}
 
 /// The arm's state, parameters and workspaces.
 #[derive(Clone, Debug)]
@@ -124,8 +163,9 @@ pub struct ArmSim {
     /// Sub-steps the last step took.
     pub last_substeps: usize,
     kin: Kinematics,
-    /// The configuration `kin` and `m_at` are valid at (`None`: not computed yet).
-    kin_at: Option<DVector<f64>>,
+    /// The configuration `kin` and `m_at` are valid at (if `kin_ok`).
+    kin_at: DVector<f64>,
+    kin_ok: bool,
     /// The mass matrix at `kin_at`.
     m_at: DMatrix<f64>,
     /// The gravity torques `g(q)` at `kin_at` (from CRBA's composite inertias).
@@ -158,9 +198,30 @@ pub struct ArmSim {
     sum_a: DVector<f64>,
     q0: DVector<f64>,
     qd0: DVector<f64>,
-    /// Buffers for the mobility: a row, and `L^{-1} J_c^T` transposed (3 x n).
+    /// Buffers for the mobility: a row, and `W^T = (L^{-1} J_c^T)^T`, 3 rows of n, row-major.
     row: DVector<f64>,
-    w: nalgebra::Matrix3xX<f64>,
+    w: Vec<f64>,
+    /// Extrapolate `M`, `g` and `C q̇ + g` to the midpoint stages from the history (true
+    /// by default; false: compute them there, two kinematics + mass matrix + factor per sub-step).
+    pub extrapolate_midpoint: bool,
+    /// `M`, `g`, `C q̇ + g` at the last sub-step boundaries ([`SlowHistory`]).
+    hist: SlowHistory,
+    /// The poses and joint twists at the midpoint stages' configuration.
+    kin_mid: Kinematics,
+    /// This sub-step's midpoint: the extrapolated factor of `M` (`mid_ok` if positive
+    /// definite), `g` and `C q̇ + g`; `mid` if stages 2 and 3 use them.
+    m_mid: DMatrix<f64>,
+    mid_ok: bool,
+    mid: bool,
+    grav_mid: DVector<f64>,
+    bias_mid: DVector<f64>,
+    /// Stage 2's acceleration; the extrapolation to the sub-step's end (`M`, `g`, `C q̇`:
+    /// stage 4's `C q̇`, and the midpoint's error); stage 4's `C q̇ + g`.
+    k2: DVector<f64>,
+    bias4: DVector<f64>,
+    m_x: DMatrix<f64>,
+    grav_x: DVector<f64>,
+    bias_x: DVector<f64>,
     /// Largest contact normal force met at a stage of this step (`None`: no contact).
     stage_force: Option<f64>,
     /// A stage of this step had the tip out of a surface.
@@ -220,6 +281,7 @@ impl ArmSim {
         }
         let mut sim = Self {
             kin: Kinematics::new(&chain),
+            kin_mid: Kinematics::new(&chain),
             chain,
             q: DVector::from_column_slice(q0),
             qd: DVector::zeros(n),
@@ -231,7 +293,8 @@ impl ArmSim {
             limit_reached: false,
             surface: Surface::none(),
             last_substeps: 0,
-            kin_at: None,
+            kin_at: DVector::zeros(n),
+            kin_ok: false,
             m_at: DMatrix::zeros(n, n),
             grav_at: DVector::zeros(n),
             rnea: RneaWork::new(n),
@@ -256,9 +319,21 @@ impl ArmSim {
             q0: DVector::zeros(n),
             qd0: DVector::zeros(n),
             row: DVector::zeros(n),
-            w: nalgebra::Matrix3xX::zeros(n),
+            w: vec![0.0; 3 * n],
             stage_force: None,
             stage_free: false,
+            extrapolate_midpoint: true,
+            hist: SlowHistory::new(n),
+            m_mid: DMatrix::zeros(n, n),
+            mid_ok: false,
+            mid: false,
+            grav_mid: DVector::zeros(n),
+            bias_mid: DVector::zeros(n),
+            k2: DVector::zeros(n),
+            bias4: DVector::zeros(n),
+            m_x: DMatrix::zeros(n, n),
+            grav_x: DVector::zeros(n),
+            bias_x: DVector::zeros(n),
         };
         sim.qs.copy_from(&sim.q);
         sim.place_at_qs();
@@ -278,28 +353,26 @@ impl ArmSim {
     /// Kinematics, mass matrix, its factor and gravity torques at `qs` into `kin`, `m_at`,
     /// `m` and `grav_at`, unless they are there already (bit-identical either way).
     fn place_at_qs(&mut self) {
-        if self.kin_at.as_ref() == Some(&self.qs) {
+        if self.kin_ok && self.kin_at.as_slice() == self.qs.as_slice() {
             return;
         }
         self.kin.update(&self.chain, &self.qs);
         crba(&self.kin, &mut self.composite, &mut self.m_at);
         gravity_from_composite(&self.kin, &self.composite, &GRAVITY, &mut self.grav_at);
-        self.m.copy_from(&self.m_at);
+        self.m.as_mut_slice().copy_from_slice(self.m_at.as_slice());
         let n = self.m_at.nrows();
         self.factor_ok = cholesky::factor(self.m.as_mut_slice(), n);
         self.bias_ok = false;
-        match &mut self.kin_at {
-            Some(at) => at.copy_from(&self.qs),
-            None => self.kin_at = Some(self.qs.clone()),
-        }
+        self.kin_at.as_mut_slice().copy_from_slice(self.qs.as_slice());
+        self.kin_ok = true;
     }
 
     /// Advances the state by `dt` with commanded torques `tau` (length n), the
     /// person's force `f_h` at the handle and the contact surface held.
     pub fn step(&mut self, dt: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, surface: &Surface) {
         self.surface = *surface;
-        self.q0.copy_from(&self.q);
-        self.qd0.copy_from(&self.qd);
+        self.q0.as_mut_slice().copy_from_slice(self.q.as_slice());
+        self.qd0.as_mut_slice().copy_from_slice(self.qd.as_slice());
         let mut planned: Option<usize> = None;
         let mut attempt = 0;
         loop {
@@ -310,9 +383,22 @@ impl ArmSim {
             self.stage_free = false;
             self.err_ratio = 0.0;
             // The first stage: at the start state, whatever the sub-step length.
-            self.qs.copy_from(&self.q);
-            self.qds.copy_from(&self.qd);
+            self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
+            self.qds.as_mut_slice().copy_from_slice(self.qd.as_slice());
+            // The history continues if this state is the last step's end (its kinematics and
+            // bias cached), else it starts here.
+            let continues = self.kin_ok
+                && self.bias_ok
+                && self.kin_at.as_slice() == self.q.as_slice()
+                && self.bias_qd.as_slice() == self.qd.as_slice();
             let start = self.accel(tau, f_h, t_h, 1.0 / 6.0, true);
+            if attempt == 1 {
+                if !continues {
+                    self.hist.clear();
+                    self.push_boundary(0.0);
+                }
+                self.hist.mark();
+            }
             let steps = match planned {
                 Some(s) => s,
                 None => {
@@ -354,8 +440,9 @@ impl ArmSim {
                 again = again.max(by_error).max(steps + 1);
             }
             planned = Some(again.min(MAX_SUBSTEPS));
-            self.q.copy_from(&self.q0);
-            self.qd.copy_from(&self.qd0);
+            self.hist.rollback();
+            self.q.as_mut_slice().copy_from_slice(self.q0.as_slice());
+            self.qd.as_mut_slice().copy_from_slice(self.qd0.as_slice());
         }
     }
 
@@ -369,72 +456,199 @@ impl ArmSim {
     /// fifth stage in place of the fourth (`b̂ = (1/6, 1/3, 1/3, 0, 1/6)`),
     /// `h/6 (k_4 - k_5)`, goes into `err_ratio` ([`error_ratio`]).
     fn substep(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool) {
-        self.sum_v.copy_from(&self.qd);
-        self.sum_a.copy_from(&self.acc);
+        // The LWR's 7 joints at a compile-time size (the loops unrolled), the same body.
+        match self.dof() {
+            7 => self.substep_n(h, tau, f_h, t_h, last, 7),
+            n => self.substep_n(h, tau, f_h, t_h, last, n),
+        }
+    }
+
+    #[inline(always)]
+    fn substep_n(&mut self, h: f64, tau: &[f64], f_h: &Vector3<f64>, t_h: &Vector3<f64>, last: bool, n: usize) {
+        // Stages 2 to 4: M, g and C q̇ extrapolated from the last boundaries, if there are
+        // three and the extrapolated M at the midpoint is positive definite.
+        self.mid = false;
+        if self.extrapolate_midpoint
+            && self.hist.extrapolate_mid_end(
+                h,
+                [self.m_mid.as_mut_slice(), self.grav_mid.as_mut_slice(), self.bias_mid.as_mut_slice()],
+                [self.m_x.as_mut_slice(), self.grav_x.as_mut_slice(), self.bias_x.as_mut_slice()],
+            )
+        {
+            self.mid_ok = cholesky::factor(self.m_mid.as_mut_slice(), n);
+            self.mid = self.mid_ok;
+            if self.mid {
+                let (b, g) = (&mut self.bias_mid.as_mut_slice()[..n], &self.grav_mid.as_slice()[..n]);
+                for i in 0..n {
+                    b[i] += g[i]; // C q̇ + g
+                }
+            }
+        }
+        let mid = self.mid;
+        self.sum_v.as_mut_slice().copy_from_slice(self.qd.as_slice());
+        self.sum_a.as_mut_slice().copy_from_slice(self.acc.as_slice());
         for (stage, (c, w)) in [(0.5, 2.0), (0.5, 2.0), (1.0, 1.0)].into_iter().enumerate() {
-            self.qds.copy_from(&self.qd);
-            self.qds.axpy(c * h, &self.acc, 1.0);
-            self.sum_v.axpy(w, &self.qds, 1.0);
-            match stage {
-                // Nyström's position for stages 2 and 3: q + h/2 (q̇ + h/4 k_1).
-                0 => {
-                    let ch = c * h;
-                    for i in 0..self.qs.len() {
-                        self.qs[i] = self.q[i] + ch * (self.qd[i] + 0.5 * ch * self.acc[i]);
+            let ch = c * h;
+            {
+                let (q, qd, acc) = (&self.q.as_slice()[..n], &self.qd.as_slice()[..n], &self.acc.as_slice()[..n]);
+                let (qs, qds, sum_v) = (
+                    &mut self.qs.as_mut_slice()[..n],
+                    &mut self.qds.as_mut_slice()[..n],
+                    &mut self.sum_v.as_mut_slice()[..n],
+                );
+                for i in 0..n {
+                    qds[i] = qd[i] + ch * acc[i];
+                    sum_v[i] += w * qds[i];
+                }
+                match stage {
+                    // Nyström's position for stages 2 and 3: q + h/2 (q̇ + h/4 k_1).
+                    0 => {
+                        for i in 0..n {
+                            qs[i] = q[i] + ch * (qd[i] + 0.5 * ch * acc[i]);
+                        }
+                    }
+                    1 => {} // stage 3 shares stage 2's position
+                    // Stage 4 at the sub-step's end position q + h/6 (q̇ + 2 Q̇_2 + 2 Q̇_3 + Q̇_4)
+                    // = q + h q̇ + h²/6 (k_1 + k_2 + k_3), computed as the update below computes
+                    // it (bit for bit): the end state's kinematics, mass matrix and factor are
+                    // this stage's (see the module doc for the order this costs).
+                    _ => {
+                        let h6 = h / 6.0;
+                        for i in 0..n {
+                            qs[i] = q[i] + h6 * sum_v[i];
+                        }
                     }
                 }
-                1 => {} // stage 3 shares stage 2's position
-                // Stage 4 at the sub-step's end position q + h/6 (q̇ + 2 Q̇_2 + 2 Q̇_3 + Q̇_4)
-                // = q + h q̇ + h²/6 (k_1 + k_2 + k_3), computed as the update below computes
-                // it (bit for bit): the end state's kinematics, mass matrix and factor are
-                // this stage's (see the module doc for the order this costs).
-                _ => {
-                    self.qs.copy_from(&self.q);
-                    self.qs.axpy(h / 6.0, &self.sum_v, 1.0);
-                }
             }
-            self.accel(tau, f_h, t_h, w / 6.0, false);
-            self.sum_a.axpy(w, &self.acc, 1.0);
+            let mode = match (mid, stage) {
+                (false, _) => Mode::Exact,
+                (true, 2) => Mode::End,
+                (true, _) => Mode::Mid,
+            };
+            if mid && stage == 0 {
+                self.kin_mid.update_frames(&self.chain, &self.qs);
+            }
+            self.stage_n(tau, f_h, t_h, w / 6.0, false, mode, n);
+            if mid && stage == 0 {
+                self.k2.as_mut_slice().copy_from_slice(self.acc.as_slice());
+            }
+            let (acc, sum_a) = (&self.acc.as_slice()[..n], &mut self.sum_a.as_mut_slice()[..n]);
+            for i in 0..n {
+                sum_a[i] += w * acc[i];
+            }
         }
-        self.qd4.copy_from(&self.qds);
-        self.acc4.copy_from(&self.acc);
-        self.q.axpy(h / 6.0, &self.sum_v, 1.0);
-        self.qd.axpy(h / 6.0, &self.sum_a, 1.0);
+        self.qd4.as_mut_slice().copy_from_slice(self.qds.as_slice());
+        self.acc4.as_mut_slice().copy_from_slice(self.acc.as_slice());
+        let h6 = h / 6.0;
         let mut clamped = false;
-        for (i, j) in self.chain.joints.iter().enumerate() {
-            let (mut q, mut qd) = (self.q[i], self.qd[i]);
-            if qd.abs() > j.velocity {
-                qd = qd.clamp(-j.velocity, j.velocity);
-                clamped = true;
+        {
+            let (q, qd) = (&mut self.q.as_mut_slice()[..n], &mut self.qd.as_mut_slice()[..n]);
+            let (sum_v, sum_a) = (&self.sum_v.as_slice()[..n], &self.sum_a.as_slice()[..n]);
+            let (qs, qds) = (&mut self.qs.as_mut_slice()[..n], &mut self.qds.as_mut_slice()[..n]);
+            for (i, j) in self.chain.joints[..n].iter().enumerate() {
+                let (mut qi, mut qdi) = (q[i] + h6 * sum_v[i], qd[i] + h6 * sum_a[i]);
+                if qdi.abs() > j.velocity {
+                    qdi = qdi.clamp(-j.velocity, j.velocity);
+                    clamped = true;
+                }
+                if qi < j.lower {
+                    qi = j.lower;
+                    qdi = qdi.max(0.0);
+                    clamped = true;
+                } else if qi > j.upper {
+                    qi = j.upper;
+                    qdi = qdi.min(0.0);
+                    clamped = true;
+                }
+                q[i] = qi;
+                qd[i] = qdi;
+                qs[i] = qi;
+                qds[i] = qdi;
             }
-            if q < j.lower {
-                q = j.lower;
-                qd = qd.max(0.0);
-                clamped = true;
-            } else if q > j.upper {
-                q = j.upper;
-                qd = qd.min(0.0);
-                clamped = true;
-            }
-            self.q[i] = q;
-            self.qd[i] = qd;
         }
         self.limit_reached |= clamped;
-        self.qs.copy_from(&self.q);
-        self.qds.copy_from(&self.qd);
-        self.accel(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false);
+        self.stage_n(tau, f_h, t_h, if last { 0.0 } else { 1.0 / 6.0 }, false, Mode::Exact, n);
         if clamped {
-            return; // the stop is not a smooth motion: no error estimate across it
+            // The stop is not a smooth motion: no error estimate across it, and the
+            // history starts again at the stopped state.
+            self.hist.clear();
+            self.push_boundary(0.0);
+            return;
         }
+        let r_mid = if mid { self.midpoint_error(h, n) } else { 0.0 };
+        self.push_boundary(h);
         // e_q = h/6 (q̇_4 - q̇_1), e_q̇ = h/6 (q̈_4 - q̈_5), seen at the tip: J_c e.
         let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
-        for (i, s) in self.kin.s.iter().enumerate() {
+        let (qd4, qd, acc4, acc) = (
+            &self.qd4.as_slice()[..n],
+            &self.qd.as_slice()[..n],
+            &self.acc4.as_slice()[..n],
+            &self.acc.as_slice()[..n],
+        );
+        for (i, s) in self.kin.s[..n].iter().enumerate() {
             let col = s.point_velocity(&self.tip_s);
-            dp += col * (h / 6.0 * (self.qd4[i] - self.qd[i]));
-            dv += col * (h / 6.0 * (self.acc4[i] - self.acc[i]));
+            dp += col * (h6 * (qd4[i] - qd[i]));
+            dv += col * (h6 * (acc4[i] - acc[i]));
         }
-        let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv);
+        let r = error_ratio(&self.surface, self.f_n_s, &dp, &dv) + r_mid;
         self.err_ratio = self.err_ratio.max(r);
+    }
+
+    /// The end state's `M`, `g` and `C q̇ + g` (exact, cached) into the history, `gap`
+    /// after the last boundary.
+    fn push_boundary(&mut self, gap: f64) {
+        self.hist.push(gap, self.m_at.as_slice(), self.grav_at.as_slice(), self.bias.as_slice());
+    }
+
+    /// The error ratio ([`error_ratio`]) of the midpoint stages' extrapolation in a
+    /// sub-step of `h`: the extrapolation's error at the end (`m_x`, `grav_x`, `bias_x`),
+    /// against the exact values there, times [`SlowHistory::error_scale`] estimates it at
+    /// the midpoint as a torque error `e = (g - g̃) [compensated] - (C q̇ + g - C̃q̇ - g̃) - (M - M̃) k_2`;
+    /// through `M^{-1}` an error `e_a` of stages 2 and 3, so `h²/3 e_a` in the end position
+    /// and `2h/3 e_a` in the end velocity, seen at the tip. (Stage 4's extrapolated `C q̇`
+    /// is in the embedded estimate: `k_5` has the exact one at the same position.)
+    #[inline(always)]
+    fn midpoint_error(&mut self, h: f64, n: usize) -> f64 {
+        let Some(scale) = self.hist.error_scale(h) else {
+            return 0.0;
+        };
+        let (m, mx, k2) = (&self.m_at.as_slice()[..n * n], &self.m_x.as_slice()[..n * n], &self.k2.as_slice()[..n]);
+        let (g, gx, b, cvx) = (
+            &self.grav_at.as_slice()[..n],
+            &self.grav_x.as_slice()[..n],
+            &self.bias.as_slice()[..n],
+            &self.bias_x.as_slice()[..n],
+        );
+        let comp = if self.gravity_compensation { 1.0 } else { 0.0 };
+        let e = &mut self.row.as_mut_slice()[..n];
+        for i in 0..n {
+            let dg = g[i] - gx[i];
+            e[i] = comp * dg - (b[i] - g[i] - cvx[i] + dg);
+        }
+        // - (M - M̃) k_2 from the lower triangles.
+        for j in 0..n {
+            let dm = m[j + n * j] - mx[j + n * j];
+            e[j] -= dm * k2[j];
+            for i in j + 1..n {
+                let dm = m[i + n * j] - mx[i + n * j];
+                e[i] -= dm * k2[j];
+                e[j] -= dm * k2[i];
+            }
+        }
+        for e_i in e.iter_mut() {
+            *e_i *= scale;
+        }
+        if !self.factor_ok {
+            return f64::INFINITY;
+        }
+        cholesky::solve(self.m.as_slice(), n, e);
+        let (mut dp, mut dv) = (Vector3::zeros(), Vector3::zeros());
+        for (s, e_i) in self.kin.s[..n].iter().zip(e.iter()) {
+            let col = s.point_velocity(&self.tip_s);
+            dp += col * (h * h / 3.0 * e_i);
+            dv += col * (2.0 * h / 3.0 * e_i);
+        }
+        error_ratio(&self.surface, self.f_n_s, &dp, &dv)
     }
 
     /// `q̈` at the stage state `(qs, qds)` into `acc`; adds `weight (τ_m - g)` to
@@ -452,29 +666,84 @@ impl ArmSim {
         weight: f64,
         mobility: bool,
     ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
-        let n = self.dof();
-        self.place_at_qs();
-        if !(self.bias_ok && self.bias_qd == self.qds) {
-            rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
-            self.bias_qd.copy_from(&self.qds);
-            self.bias_v_last = self.rnea.v[n - 1];
-            self.bias_ok = true;
+        match self.dof() {
+            7 => self.stage_n(tau, f_h, t_h, weight, mobility, Mode::Exact, 7),
+            n => self.stage_n(tau, f_h, t_h, weight, mobility, Mode::Exact, n),
         }
-        let v_last = self.bias_v_last;
+    }
+
+    /// [`ArmSim::accel`] with the slow terms from where `mode` says: [`Mode::Mid`] the
+    /// kinematics in `kin_mid` (poses and twists only, placed by the caller), `M`'s factor,
+    /// `g` and `C q̇ + g` the history's extrapolation to the midpoint (`m_mid`, `grav_mid`,
+    /// `bias_mid`); [`Mode::End`] everything at the stage's configuration but `C q̇`, the
+    /// extrapolation to the sub-step's end (`bias_x`). The contact is exact in every mode.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn stage_n(
+        &mut self,
+        tau: &[f64],
+        f_h: &Vector3<f64>,
+        t_h: &Vector3<f64>,
+        weight: f64,
+        mobility: bool,
+        mode: Mode,
+        n: usize,
+    ) -> Option<(Mobility, Vector3<f64>, Vector3<f64>)> {
+        let twist = |kin: &Kinematics, qds: &DVector<f64>| {
+            let mut v = Spatial::zero();
+            for (s, qd) in kin.s[..n].iter().zip(&qds.as_slice()[..n]) {
+                v = v.add_scaled(s, *qd);
+            }
+            v
+        };
+        let v_last = match mode {
+            Mode::Mid => twist(&self.kin_mid, &self.qds),
+            Mode::End => {
+                self.place_at_qs();
+                let (b, g, cv) =
+                    (&mut self.bias4.as_mut_slice()[..n], &self.grav_at.as_slice()[..n], &self.bias_x.as_slice()[..n]);
+                for i in 0..n {
+                    b[i] = cv[i] + g[i];
+                }
+                twist(&self.kin, &self.qds)
+            }
+            Mode::Exact => {
+                self.place_at_qs();
+                if !(self.bias_ok && self.bias_qd.as_slice() == self.qds.as_slice()) {
+                    rnea(&self.kin, &self.qds, None, &GRAVITY, &mut self.rnea, &mut self.bias);
+                    self.bias_qd.as_mut_slice().copy_from_slice(self.qds.as_slice());
+                    self.bias_v_last = self.rnea.v[n - 1];
+                    self.bias_ok = true;
+                }
+                self.bias_v_last
+            }
+        };
         let compensate = self.gravity_compensation;
         let track = weight != 0.0;
-        for (i, (joint, tau_i)) in self.chain.joints.iter().zip(tau).enumerate() {
-            let effort = joint.effort;
-            let g_i = if compensate { self.grav_at[i] } else { 0.0 };
-            let mut tau_m = tau_i + g_i;
+        let d = self.joint_damping;
+        let (joints, tau) = (&self.chain.joints[..n], &tau[..n]);
+        let (grav, bias) = match mode {
+            Mode::Mid => (&self.grav_mid, &self.bias_mid),
+            Mode::End => (&self.grav_at, &self.bias4),
+            Mode::Exact => (&self.grav_at, &self.bias),
+        };
+        let (grav, bias, qds) = (&grav.as_slice()[..n], &bias.as_slice()[..n], &self.qds.as_slice()[..n]);
+        let (applied, acc) = (&mut self.tau_applied.as_mut_slice()[..n], &mut self.acc.as_mut_slice()[..n]);
+        let mut saturated = false;
+        for i in 0..n {
+            let effort = joints[i].effort;
+            let g_i = if compensate { grav[i] } else { 0.0 };
+            let mut tau_m = tau[i] + g_i;
             if tau_m.abs() > effort {
                 tau_m = tau_m.clamp(-effort, effort);
-                self.limit_reached |= track;
+                saturated = true;
             }
-            self.tau_applied[i] += weight * (tau_m - g_i);
-            self.acc[i] = tau_m - self.bias[i] - self.joint_damping * self.qds[i];
+            applied[i] += weight * (tau_m - g_i);
+            acc[i] = tau_m - bias[i] - d * qds[i];
         }
-        let tip = self.kin.point_on_last(&self.chain.tip.pos);
+        self.limit_reached |= saturated && track;
+        let kin = if mode == Mode::Mid { &self.kin_mid } else { &self.kin };
+        let tip = kin.point_on_last(&self.chain.tip.pos);
         let v_tip = v_last.point_velocity(&tip);
         let f_c = self.surface.force(&tip, &v_tip);
         self.tip_s = tip;
@@ -491,28 +760,29 @@ impl ArmSim {
             }
         }
         // J_c^T F_c + J_h^T [F_h; T_h] as one wrench about the base origin: one pass over the joints.
-        let handle = self.kin.point_on_last(&self.handle);
+        let handle = kin.point_on_last(&self.handle);
         let mut wrench = Spatial::force_at(&tip, &f_c) + Spatial::force_at(&handle, f_h);
         wrench.ang += t_h;
-        for (a, s) in self.acc.iter_mut().zip(&self.kin.s) {
+        for (a, s) in self.acc.as_mut_slice()[..n].iter_mut().zip(&kin.s[..n]) {
             *a += s.dot(&wrench);
         }
         // q̈ = M^{-1} rhs with the factor of the state.
-        if self.factor_ok {
-            cholesky::solve(self.m.as_slice(), n, self.acc.as_mut_slice());
+        let (factor, ok) = if mode == Mode::Mid { (&self.m_mid, self.mid_ok) } else { (&self.m, self.factor_ok) };
+        if ok {
+            cholesky::solve(factor.as_slice(), n, self.acc.as_mut_slice());
         }
-        if !self.factor_ok || self.acc.iter().any(|x| !x.is_finite()) {
+        if !ok || self.acc.as_slice()[..n].iter().any(|x| !x.is_finite()) {
             self.acc.fill(0.0);
             return mobility
                 .then(|| (Mobility { tr_minv: f64::INFINITY, a: Matrix3::identity() * f64::INFINITY }, tip, v_tip));
         }
-        mobility.then(|| (self.mobility(&tip), tip, v_tip))
+        mobility.then(|| self.mobility(&tip, n)).map(|m| (m, tip, v_tip))
     }
 
     /// `tr(M^{-1}) = |L^{-1}|²` (Frobenius) and `A = W^T W`, `W = L^{-1} J_c^T`, from
     /// the factor `L` in `m`, `J_c` the linear Jacobian of the tip point `tip`.
-    fn mobility(&mut self, tip: &Vector3<f64>) -> Mobility {
-        let n = self.dof();
+    #[inline(always)]
+    fn mobility(&mut self, tip: &Vector3<f64>, n: usize) -> Mobility {
         let mut mob = Mobility::default();
         // Column c of L^{-1} is zero above row c: the forward solve of e_c from row c on.
         let l = &self.m.as_slice()[..n * n];
@@ -530,19 +800,28 @@ impl ArmSim {
             }
             mob.tr_minv += sum;
         }
-        for (i, s) in self.kin.s.iter().enumerate() {
-            self.w.column_mut(i).copy_from(&s.point_velocity(tip));
+        let w = &mut self.w[..3 * n];
+        for (i, s) in self.kin.s[..n].iter().enumerate() {
+            let col = s.point_velocity(tip);
+            (w[i], w[n + i], w[2 * n + i]) = (col.x, col.y, col.z);
         }
         for axis in 0..3 {
+            cholesky::forward(self.m.as_slice(), n, &mut w[axis * n..(axis + 1) * n]);
+        }
+        let dot = |r: usize, c: usize| {
+            let mut s = 0.0;
             for i in 0..n {
-                self.row[i] = self.w[(axis, i)];
+                s += w[r * n + i] * w[c * n + i];
             }
-            cholesky::forward(self.m.as_slice(), n, self.row.as_mut_slice());
-            for i in 0..n {
-                self.w[(axis, i)] = self.row[i];
+            s
+        };
+        for r in 0..3 {
+            for c in r..3 {
+                let v = dot(r, c); // W W^T, symmetric
+                mob.a[(r, c)] = v;
+                mob.a[(c, r)] = v;
             }
         }
-        mob.a = Matrix3::from_fn(|r, c| self.w.row(r).dot(&self.w.row(c))); // W W^T, not allocating
         mob
     }
 
@@ -550,11 +829,12 @@ impl ArmSim {
     /// surface of the last step (none before the first step).
     pub fn observe(&mut self, obs: &mut Observation) {
         let n = self.dof();
-        self.qs.copy_from(&self.q);
+        self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
         self.place_at_qs();
         // The bodies' twists: the last RNEA's (at this state after a step, bit for bit
         // what `velocities` gives), else computed.
-        if !(self.bias_ok && self.bias_qd == self.qd) {
+        let cached = self.bias_ok && self.bias_qd.as_slice() == self.qd.as_slice();
+        if !cached {
             self.kin.velocities(&self.qd, &mut self.rnea.v);
         }
         let v_last = self.rnea.v[n - 1];
@@ -564,8 +844,12 @@ impl ArmSim {
         obs.v = v_last.point_velocity(&tip.pos);
         obs.w = v_last.ang;
         self.kin.jacobian(&tip.pos, &mut obs.jac);
-        obs.m.copy_from(&self.m_at);
-        ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
+        obs.m.as_mut_slice().copy_from_slice(self.m_at.as_slice());
+        if cached {
+            ctqd_from_momenta(&self.kin, &self.rnea.v, &self.rnea.iv, &mut obs.ctqd);
+        } else {
+            ctqd(&self.kin, &self.rnea.v, &mut obs.ctqd);
+        }
         obs.handle_p = self.kin.point_on_last(&self.handle);
         obs.handle_v = v_last.point_velocity(&obs.handle_p);
         obs.f_contact = self.surface.force(&obs.p, &obs.v);
@@ -574,7 +858,7 @@ impl ArmSim {
     /// Kinetic energy `½ q̇^T M q̇` and potential energy `-Σ m_i gravity · c_i`
     /// (zero at the base origin's height) at the current state (J).
     pub fn energy(&mut self) -> (f64, f64) {
-        self.qs.copy_from(&self.q);
+        self.qs.as_mut_slice().copy_from_slice(self.q.as_slice());
         self.place_at_qs();
         self.m_at.mul_to(&self.qd, &mut self.acc);
         let kinetic = 0.5 * self.qd.dot(&self.acc);
@@ -618,6 +902,36 @@ mod tests {
         }
         assert!(!sim.limit_reached);
         (worst, t_max)
+    }
+
+    /// The midpoint stages from the history's extrapolation follow the exact ones: the free
+    /// fall of [`energy_drift`] over 0.3 s at 4 sub-steps, both ways, the tips within what
+    /// the error control allows each sub-step at the tip (`TOL_TIP`), summed over the sub-steps.
+    #[test]
+    #[cfg_attr(debug_assertions, ignore = "long: run with --release")]
+    fn extrapolated_midpoint_follows_the_exact_stages() {
+        let q0 = [0.3, -1.2, 0.5, 1.0, 0.3, -0.8, 0.2];
+        let mut sims = [true, false].map(|extrapolate| {
+            let mut sim = ArmSim::new(lwr_without_limits(), &q0).unwrap();
+            (sim.gravity_compensation, sim.substeps, sim.extrapolate_midpoint) = (false, 4, extrapolate);
+            sim
+        });
+        let (mut worst, mut sub) = (0.0f64, 0usize);
+        for _ in 0..300 {
+            for sim in &mut sims {
+                sim.step(1e-3, &[0.0; 7], &Vector3::zeros(), &Vector3::zeros(), &Surface::none());
+            }
+            sub += sims[0].last_substeps;
+            let tips = sims.each_ref().map(|s| {
+                let mut k = Kinematics::new(&s.chain);
+                k.update(&s.chain, &s.q);
+                k.tip(&s.chain).pos
+            });
+            worst = worst.max((tips[0] - tips[1]).norm());
+        }
+        let bound = sub as f64 * super::super::step_size::TOL_TIP;
+        println!("tips apart by {worst:.3e} m at most over {sub} sub-steps (bound {bound:.1e} m)");
+        assert!(worst > 0.0 && worst < bound, "{worst} m");
     }
 
     /// Total energy is conserved to 0.1 % of the largest kinetic energy reached (the
