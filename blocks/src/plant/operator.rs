@@ -65,7 +65,22 @@
 //!   half-sine of peak `force` (default 30) over `duration` (default 0.3), along `direction`
 //!   (base frame, projected on the plane; default: against the tool's tangential velocity, or
 //!   `e1` if it is below 1 cm/s), while regulating the normal force `press` (default: the next
-//!   demonstrate's `force`). The next `demonstrate` then blends from there.
+//!   demonstrate's `force`). After the push the hand keeps holding the tip there until the
+//!   robot has yielded, `kappa <= until_kappa` (default 0.1, where the robot's stiffness
+//!   `kappa k_T` is a third of the hand's), or until `max_duration` (default 3 s, at least
+//!   `duration`); the step ends at the end of the push if the robot has yielded by then. The
+//!   next `demonstrate` then blends from there.
+//!
+//! # Why the grab holds until the robot yields
+//! The paper's person applies "high forces" that reduce the gains and "re-enable kinesthetic
+//! guidance to allow a new demonstration" (Sec. II), and feels the robot's change (the
+//! transition's haptic feedback). A person who let go of the hold after the push and guided the
+//! new pattern while the robot was still stiffer than the hand was dragged along the old path:
+//! on a 4 cm circle grabbed with 40 N, kappa was 0.41 after the 0.3 s push, the robot's
+//! `0.41 k_T = 1000 N/m` against the hand's 800 N/m pulled the tool 1.4 cm off the person's path
+//! toward the old `p_d` with 6-15 N on the hand, eq. (4)'s bracket was about 0 and kappa stayed at
+//! 0.40 for 0.5 s (1.31 s to 0.1, bound 1). Held, the robot pulls against the still hand while
+//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling.
 //! - `pause`: output `pause` true, hands off, for `duration`; must be followed by `resume`.
 //! - `resume`: `pause` false, hands off, for `duration` (default 0: one tick).
 //!
@@ -150,6 +165,10 @@ pub struct Hand {
     pub k: f64,
     /// Damping (N s/m).
     pub d: f64,
+    /// Stiffness of the grip that holds the robot during a grab (N/m).
+    pub k_grip: f64,
+    /// Damping of that grip (N s/m).
+    pub d_grip: f64,
     /// Proportional gain of the pressing regulation (1).
     pub kp: f64,
     /// Integral gain of the pressing regulation (1/s).
@@ -227,6 +246,8 @@ struct Intent {
     f_target: f64,
     ramp: f64,
     push: Vector3<f64>,
+    /// The hand grips (a grab): the grip's stiffness and damping instead of the guiding hand's.
+    grip: bool,
 }
 
 struct Eval {
@@ -359,6 +380,7 @@ impl Operator {
                     f_target: *force,
                     ramp: s,
                     push: Vector3::zeros(),
+                    grip: false,
                 })
             }
             Step::Demonstrate(d) => {
@@ -377,6 +399,7 @@ impl Operator {
                     f_target: d.force + d.force_amplitude * d.pattern.phase(tau).sin(),
                     ramp: b,
                     push: Vector3::zeros(),
+                    grip: false,
                 })
             }
             Step::Grab { force, duration, press, .. } => {
@@ -385,7 +408,7 @@ impl Operator {
                 } else {
                     Vector3::zeros()
                 };
-                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push })
+                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push, grip: true })
             }
             _ => None,
         }
@@ -415,7 +438,8 @@ impl Operator {
             };
         };
         let h = &self.hand;
-        let spring = (it.x - s.p) * h.k + (it.v - s.v) * h.d;
+        let (k, d) = if it.grip { (h.k_grip, h.d_grip) } else { (h.k, h.d) };
+        let spring = (it.x - s.p) * k + (it.v - s.v) * d;
         let f_n_spring = (n.dot(&spring) + it.ramp * it.f_target).clamp(-h.max_press, h.max_press);
         let f_n =
             if st.engaged { (h.kp * (it.f_target - f_felt) + st.integ).clamp(0.0, h.max_press) } else { f_n_spring };
@@ -497,9 +521,11 @@ impl Operator {
                 by_kappa || d.max_duration.is_some_and(|m| tau_next >= m - EPS)
             }
             Some(Step::LetGo { duration, until }) => tau_next >= duration - EPS || t + dt >= until - EPS,
-            Some(Step::Grab { duration, .. }) | Some(Step::Pause { duration }) | Some(Step::Resume { duration }) => {
-                tau_next >= duration - EPS
+            Some(Step::Grab { duration, until_kappa, max_duration, .. }) => {
+                // The push is over and the robot has yielded, or the person gives up waiting.
+                (tau_next >= duration - EPS && s.kappa <= *until_kappa) || tau_next >= max_duration - EPS
             }
+            Some(Step::Pause { duration }) | Some(Step::Resume { duration }) => tau_next >= duration - EPS,
         };
         if done {
             st = self.begin(&st, st.step + 1, t + dt, s.p + s.v * dt, s);
@@ -519,6 +545,11 @@ params! {
         hand_stiffness: f64 = 800.0, "N/m";
         /// Hand damping D_h.
         hand_damping: f64 = 40.0, "N s/m";
+        /// Stiffness of the grip with which the person holds the robot during a grab (stops it
+        /// and holds it until it yields), stiffer than the guiding hand (module docs).
+        grip_stiffness: f64 = 3000.0, "N/m";
+        /// Damping of the grip.
+        grip_damping: f64 = 80.0, "N s/m";
         /// Proportional gain of the person's pressing-force regulation.
         force_kp: f64 = 0.3, "1";
         /// Integral gain of the person's pressing-force regulation.
@@ -553,7 +584,8 @@ params! {
         ///        offset: [u, w] | center: [x, y, z], force: <N>, force_amplitude: 0, blend: <s>,
         ///        until_kappa: <0..1>, hold_time: 1, max_duration: <s>}   (until_kappa or max_duration)
         ///     - {do: let_go, duration: <s>, until: <t s>}
-        ///     - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>}
+        ///     - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>,
+        ///        until_kappa: 0.1, max_duration: 3}
         ///     - {do: pause, duration: <s>}                                (followed by resume)
         ///     - {do: resume, duration: 0}
         /// ```
@@ -575,6 +607,8 @@ impl BlockKind for OperatorBlock {
         let hand = Hand {
             k: check::positive("hand_stiffness", p.hand_stiffness)?,
             d: check::non_negative("hand_damping", p.hand_damping)?,
+            k_grip: check::positive("grip_stiffness", p.grip_stiffness)?,
+            d_grip: check::non_negative("grip_damping", p.grip_damping)?,
             kp: check::non_negative("force_kp", p.force_kp)?,
             ki: check::non_negative("force_ki", p.force_ki)?,
             max_press: check::positive("max_press", p.max_press)?,

@@ -60,12 +60,17 @@ pub enum Step {
         /// Simulated time at which the step ends (s); infinite when it ends after `duration`.
         until: f64,
     },
-    /// Grab the robot with a push.
+    /// Grab the robot with a push and hold it until it yields.
     Grab {
         /// Peak of the push (N).
         force: f64,
         /// Duration of the push (s).
         duration: f64,
+        /// The hold ends once the push is over and kappa is at or below this (the robot has
+        /// yielded).
+        until_kappa: f64,
+        /// The hold ends after this time in any case (s).
+        max_duration: f64,
         /// Direction of the push (base frame; projected on the plane), or opposite to the
         /// tool's tangential velocity when `None`.
         direction: Option<Vector3<f64>>,
@@ -337,9 +342,23 @@ pub fn parse(values: &[Value]) -> Result<Vec<Step>, ParamError> {
                     }
                 };
                 let press_default = next_demo(i).map(|(_, d)| d.force).unwrap_or(0.0);
+                let duration = f.positive("duration", Some(0.3))?;
+                let until_kappa = f.non_negative("until_kappa", 0.1)?;
+                if until_kappa > 1.0 {
+                    return Err(f.err("until_kappa", format!("must lie in [0, 1], got {until_kappa}")));
+                }
+                let max_duration = f.positive("max_duration", Some(duration.max(3.0)))?;
+                if max_duration < duration {
+                    return Err(f.err(
+                        "max_duration",
+                        format!("must be at least `duration` ({duration} s), got {max_duration}"),
+                    ));
+                }
                 Step::Grab {
                     force: f.non_negative("force", 30.0)?,
-                    duration: f.positive("duration", Some(0.3))?,
+                    duration,
+                    until_kappa,
+                    max_duration,
                     direction,
                     press: f.non_negative("press", press_default)?,
                 }
@@ -427,7 +446,10 @@ mod tests {
             }
             _ => panic!(),
         }
-        assert_eq!(s[3], Step::Grab { force: 30.0, duration: 0.3, direction: None, press: 8.0 });
+        assert_eq!(
+            s[3],
+            Step::Grab { force: 30.0, duration: 0.3, until_kappa: 0.1, max_duration: 3.0, direction: None, press: 8.0 }
+        );
         match s[4] {
             Step::Demonstrate(d) => assert_eq!(d.center, Center::Point(Vector3::new(0.5, 0.1, 0.0))),
             _ => panic!(),
@@ -461,5 +483,7 @@ mod tests {
         assert_eq!(err_param("- do: approach\n"), "script[0]");
         assert_eq!(err_param("- do: pause\n  duration: 1\n- do: let_go\n  duration: 1\n"), "script[0]");
         assert_eq!(err_param(&format!("{}- do: grab\n  direction: [0, 0, 0]\n", demo(""))), "script[1].direction");
+        assert_eq!(err_param("- {do: grab, until_kappa: 1.5}\n"), "script[0].until_kappa");
+        assert_eq!(err_param("- {do: grab, duration: 0.5, max_duration: 0.4}\n"), "script[0].max_duration");
     }
 }

@@ -262,6 +262,45 @@ fn demonstrate_ends_when_kappa_has_held() {
 }
 
 #[test]
+fn a_grab_holds_the_tool_until_the_robot_yields() {
+    // The grab's push lasts 0.3 s; a stiff robot (kappa 1 until 1.2 s, then 0.05) keeps pulling the
+    // tool along +x with 10 N while kappa > 0.1. The person holds the grab point until kappa has
+    // fallen (the step ends at the first tick that sees kappa <= 0.1), not at the push's end.
+    let script = "  - {do: grab, force: 20, duration: 0.3, direction: [0, 1, 0]}\n  - {do: let_go, duration: 1}\n";
+    let kappa = |t: f64| if t < 1.2 { 1.0 } else { 0.05 };
+    let pull = |t: f64, _: &Vector3<f64>, _: &Vector3<f64>, _: &Vector3<f64>| {
+        if kappa(t) > 0.1 {
+            Vector3::new(10.0, 0.0, 0.0)
+        } else {
+            Vector3::zeros()
+        }
+    };
+    let p0 = Vector3::new(0.0, 0.0, 0.01);
+    let rec = run(params(script), p0, 3.0, kappa, pull);
+    let i_let_go = first(&rec, 0, 2.0);
+    eprintln!("grab held until {:.3} s (kappa falls at 1.2 s)", rec[i_let_go].t);
+    assert!((rec[i_let_go].t - 1.2).abs() <= 1.5 * DT, "{}", rec[i_let_go].t);
+    let held = &rec[i_let_go - 100];
+    eprintln!("held: target {} (grab point {p0}), F_h {}", held.target, held.f_h);
+    assert!(rec[..i_let_go].iter().all(|x| x.phase == 1.0 && x.target == p0));
+    assert!((held.f_h.x + 10.0).abs() < 0.5, "the hand holds against the robot: {}", held.f_h);
+    assert!((held.p - p0).norm() < 0.02, "{}", held.p);
+
+    // The robot already yielded at the push's end: the grab ends there; it never yields: the
+    // person stops waiting after max_duration.
+    let soft = run(params(script), p0, 3.0, |_| 0.05, |_, _, _, _| Vector3::zeros());
+    assert!((soft[first(&soft, 0, 2.0)].t - 0.3).abs() <= 1.5 * DT);
+    let stiff = run(
+        params("  - {do: grab, force: 20, max_duration: 2}\n  - {do: let_go, duration: 1}\n"),
+        p0,
+        3.0,
+        |_| 1.0,
+        |_, _, _, _| Vector3::zeros(),
+    );
+    assert!((stiff[first(&stiff, 0, 2.0)].t - 2.0).abs() <= 1.5 * DT);
+}
+
+#[test]
 fn tremor_is_band_limited_with_the_stated_std_and_seeded() {
     let p = |seed| -> OperatorParams {
         let mut p = params("  - {do: grab, force: 0, duration: 1000}\n");
