@@ -408,7 +408,15 @@ impl Operator {
                 } else {
                     Vector3::zeros()
                 };
-                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push, grip: true })
+                // The grip holds after the push (during it the hand pushes, as guiding).
+                Some(Intent {
+                    x: st.p0,
+                    v: Vector3::zeros(),
+                    f_target: *press,
+                    ramp: 0.0,
+                    push,
+                    grip: tau >= *duration,
+                })
             }
             _ => None,
         }
