@@ -214,8 +214,10 @@ fn envelope_ci_subset_passes() {
 /// `crossed` ones failed until the contact thresholds were under 2 N (the window's 2 N
 /// figure-8 never made contact) and the first pattern's Omega was corrected by its extrema.
 /// A material one (a surface five times stiffer) and the random grab to a 2.21 s figure-8,
-/// which failed until eq. (4)'s rise was timed in periods.
-const CI_SUBSET: [&str; 20] = [
+/// which failed until eq. (4)'s rise was timed in periods, and the random 40 N grab from a 4 cm
+/// circle, whose kappa took 1.31 s to 0.1 (bound 1) until the person held the robot after the
+/// push until it yielded (the operator's `grab`).
+const CI_SUBSET: [&str; 21] = [
     "rotating_surface",
     "tilt_x_30",
     "table_low_circle",
@@ -236,4 +238,5 @@ const CI_SUBSET: [&str; 20] = [
     "cross_figure8_3cm_T6",
     "material_stiffness_1e5",
     "rnd_grab_table_circle11cm_T3.88_18.2N_grab54_figure8_T2.21_s3566",
+    "rnd_grab_table_circle4cm_T3.13_2.7N_grab40_circle_T2.93_s6518",
 ];
