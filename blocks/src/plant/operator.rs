@@ -65,11 +65,12 @@
 //!   half-sine of peak `force` (default 30) over `duration` (default 0.3), along `direction`
 //!   (base frame, projected on the plane; default: against the tool's tangential velocity, or
 //!   `e1` if it is below 1 cm/s), while regulating the normal force `press` (default: the next
-//!   demonstrate's `force`). After the push the hand keeps holding the tip there until the
-//!   robot has yielded, `kappa <= until_kappa` (default 0.1, where the robot's stiffness
-//!   `kappa k_T` is a third of the hand's), or until `max_duration` (default 3 s, at least
-//!   `duration`); the step ends at the end of the push if the robot has yielded by then. The
-//!   next `demonstrate` then blends from there.
+//!   demonstrate's `force`). After the push the hand keeps holding the tip there, with the
+//!   firm grip `K_g` = `grip_stiffness`, `D_g` = `grip_damping` in place of `K_h`, `D_h`,
+//!   until the robot has yielded, `kappa <= until_kappa` (default 0.1, where the robot's
+//!   stiffness `kappa k_T` is a third of the guiding hand's), or until `max_duration` (default
+//!   3 s, at least `duration`); the step ends at the end of the push if the robot has yielded by
+//!   then. The next `demonstrate` then blends from there.
 //!
 //! # Why the grab holds until the robot yields
 //! The paper's person applies "high forces" that reduce the gains and "re-enable kinesthetic
@@ -80,7 +81,10 @@
 //! `0.41 k_T = 1000 N/m` against the hand's 800 N/m pulled the tool 1.4 cm off the person's path
 //! toward the old `p_d` with 6-15 N on the hand, eq. (4)'s bracket was about 0 and kappa stayed at
 //! 0.40 for 0.5 s (1.31 s to 0.1, bound 1). Held, the robot pulls against the still hand while
-//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling.
+//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling (0.87 s).
+//! The hold needs the firm grip: with the guiding hand's 800 N/m the robot dragged the held tool
+//! 2.7 cm (1.24 s). During the push the hand is the guiding one: a grip anchored at the grab
+//! point would take back part of the push (the 60 N grabs 0.24 -> 0.39 s).
 //! - `pause`: output `pause` true, hands off, for `duration`; must be followed by `resume`.
 //! - `resume`: `pause` false, hands off, for `duration` (default 0: one tick).
 //!
@@ -132,6 +136,8 @@
 //! |---|---|---|---|
 //! | `hand_stiffness` | 800 | N/m | `K_h` |
 //! | `hand_damping` | 40 | N s/m | `D_h` |
+//! | `grip_stiffness` | 3000 | N/m | `K_g`, the grip holding the robot after a grab's push |
+//! | `grip_damping` | 80 | N s/m | `D_g` |
 //! | `force_kp` | 0.3 | 1 | `k_P` of the pressing regulation |
 //! | `force_ki` | 15 | 1/s | `k_I` of the pressing regulation |
 //! | `max_press` | 60 | N | largest pressing force |
