@@ -244,6 +244,8 @@ struct State {
     settling: bool,
     /// The felt normal force low-passed over `feel_tau` (N).
     f_feel: f64,
+    /// A grab's push is over: the grip holds the tip where the push left it (`p0`).
+    held: bool,
 }
 
 struct Intent {
@@ -322,6 +324,7 @@ impl Operator {
             settle_time: 0.0,
             settling: false,
             f_feel: 0.0,
+            held: false,
         };
         let tremor_a = (-std::f64::consts::TAU * tremor_hz * dt).exp();
         let feel_a = lowpass::weight(dt, hand.feel_tau);
@@ -341,8 +344,17 @@ impl Operator {
     /// The state at the start of step `idx` at time `t0` with the tip at `p0`.
     fn begin(&self, prev: &State, idx: usize, t0: f64, p0: Vector3<f64>, s: &Senses) -> State {
         let frame = PlaneFrame::new(&s.normal, &s.point);
-        let mut st =
-            State { step: idx, t0, p0, kappa_time: 0.0, settle_time: 0.0, settling: false, t_move: 0.0, ..*prev };
+        let mut st = State {
+            step: idx,
+            t0,
+            p0,
+            kappa_time: 0.0,
+            settle_time: 0.0,
+            settling: false,
+            t_move: 0.0,
+            held: false,
+            ..*prev
+        };
         match self.steps.get(idx) {
             Some(Step::Approach { demo, speed, .. }) => {
                 if let Some(Step::Demonstrate(d)) = self.steps.get(*demo) {
@@ -415,14 +427,7 @@ impl Operator {
                     Vector3::zeros()
                 };
                 // The grip holds after the push (during it the hand pushes, as guiding).
-                Some(Intent {
-                    x: st.p0,
-                    v: Vector3::zeros(),
-                    f_target: *press,
-                    ramp: 0.0,
-                    push,
-                    grip: tau >= *duration,
-                })
+                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push, grip: st.held })
             }
             _ => None,
         }
@@ -506,6 +511,13 @@ impl Operator {
             }
         }
         let tau_next = t + dt - st.t0;
+        if let Some(Step::Grab { duration, .. }) = self.steps.get(st.step) {
+            if !st.held && tau_next >= duration - EPS {
+                // The push ends: the grip holds the tip where it is, not where it was grabbed.
+                st.held = true;
+                st.p0 = s.p + s.v * dt;
+            }
+        }
         let done = match self.steps.get(st.step) {
             None => false,
             Some(Step::Approach { force, duration, .. }) => {

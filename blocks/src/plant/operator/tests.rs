@@ -281,10 +281,14 @@ fn a_grab_holds_the_tool_until_the_robot_yields() {
     eprintln!("grab held until {:.3} s (kappa falls at 1.2 s)", rec[i_let_go].t);
     assert!((rec[i_let_go].t - 1.2).abs() <= 1.5 * DT, "{}", rec[i_let_go].t);
     let held = &rec[i_let_go - 100];
-    eprintln!("held: target {} (grab point {p0}), F_h {}", held.target, held.f_h);
-    assert!(rec[..i_let_go].iter().all(|x| x.phase == 1.0 && x.target == p0));
+    eprintln!("held: target {} (grabbed at {p0}), F_h {}", held.target, held.f_h);
+    // The push ends after 300 ticks; the grip then holds the tip where the push left it.
+    let anchor = rec[300].target;
+    assert!(rec[..i_let_go].iter().all(|x| x.phase == 1.0));
+    assert!(rec[300..i_let_go].iter().all(|x| x.target == anchor), "the hold point moved");
+    assert!((anchor - rec[299].p).norm() < 1e-3, "held {anchor} away from the tip at the push's end");
     assert!((held.f_h.x + 10.0).abs() < 0.5, "the hand holds against the robot: {}", held.f_h);
-    assert!((held.p - p0).norm() < 0.02, "{}", held.p);
+    assert!((held.p - anchor).norm() < 0.005, "the grip let the tool go to {}", held.p);
 
     // The robot already yielded at the push's end: the grab ends there; it never yields: the
     // person stops waiting after max_duration.
