@@ -65,8 +65,8 @@
 //!   half-sine of peak `force` (default 30) over `duration` (default 0.3), along `direction`
 //!   (base frame, projected on the plane; default: against the tool's tangential velocity, or
 //!   `e1` if it is below 1 cm/s), while regulating the normal force `press` (default: the next
-//!   demonstrate's `force`). After the push the hand keeps holding the tip there, with the
-//!   firm grip `K_g` = `grip_stiffness`, `D_g` = `grip_damping` in place of `K_h`, `D_h`,
+//!   demonstrate's `force`). After the push the hand holds the tip where the push left it, with
+//!   the firm grip `K_g` = `grip_stiffness`, `D_g` = `grip_damping` in place of `K_h`, `D_h`,
 //!   until the robot has yielded, `kappa <= until_kappa` (default 0.1, where the robot's
 //!   stiffness `kappa k_T` is a third of the guiding hand's), or until `max_duration` (default
 //!   3 s, at least `duration`); the step ends at the end of the push if the robot has yielded by
@@ -81,10 +81,12 @@
 //! `0.41 k_T = 1000 N/m` against the hand's 800 N/m pulled the tool 1.4 cm off the person's path
 //! toward the old `p_d` with 6-15 N on the hand, eq. (4)'s bracket was about 0 and kappa stayed at
 //! 0.40 for 0.5 s (1.31 s to 0.1, bound 1). Held, the robot pulls against the still hand while
-//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling (0.87 s).
+//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling (0.97 s).
 //! The hold needs the firm grip: with the guiding hand's 800 N/m the robot dragged the held tool
-//! 2.7 cm (1.24 s). During the push the hand is the guiding one: a grip anchored at the grab
-//! point would take back part of the push (the 60 N grabs 0.24 -> 0.39 s).
+//! 2.7 cm (1.24 s). During the push the hand is the guiding one: a grip then would take back part
+//! of the push (the 60 N grabs 0.24 -> 0.39 s). The grip holds where the push left the tip: held
+//! where it was grabbed, it yanked the tool back 1 cm with 25 N and the wiggle gave eq. (9)'s
+//! period estimate a bogus half swing (Experiment 1's Omega 11.4 rad/s for 0.4 s).
 //! - `pause`: output `pause` true, hands off, for `duration`; must be followed by `resume`.
 //! - `resume`: `pause` false, hands off, for `duration` (default 0: one tick).
 //!
