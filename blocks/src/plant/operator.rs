@@ -573,8 +573,8 @@ params! {
         hand_stiffness: f64 = 800.0, "N/m";
         /// Hand damping D_h.
         hand_damping: f64 = 40.0, "N s/m";
-        /// Stiffness of the grip with which the person holds the robot during a grab (stops it
-        /// and holds it until it yields), stiffer than the guiding hand (module docs).
+        /// Stiffness of the grip with which the person holds the robot after a grab's push until
+        /// it yields, stiffer than the guiding hand (module docs).
         grip_stiffness: f64 = 3000.0, "N/m";
         /// Damping of the grip.
         grip_damping: f64 = 80.0, "N s/m";
