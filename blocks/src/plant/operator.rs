@@ -65,7 +65,28 @@
 //!   half-sine of peak `force` (default 30) over `duration` (default 0.3), along `direction`
 //!   (base frame, projected on the plane; default: against the tool's tangential velocity, or
 //!   `e1` if it is below 1 cm/s), while regulating the normal force `press` (default: the next
-//!   demonstrate's `force`). The next `demonstrate` then blends from there.
+//!   demonstrate's `force`). After the push the hand holds the tip where the push left it, with
+//!   the firm grip `K_g` = `grip_stiffness`, `D_g` = `grip_damping` in place of `K_h`, `D_h`,
+//!   until the robot has yielded, `kappa <= until_kappa` (default 0.1, where the robot's
+//!   stiffness `kappa k_T` is a third of the guiding hand's), or until `max_duration` (default
+//!   3 s, at least `duration`); the step ends at the end of the push if the robot has yielded by
+//!   then. The next `demonstrate` then blends from there.
+//!
+//! # Why the grab holds until the robot yields
+//! The paper's person applies "high forces" that reduce the gains and "re-enable kinesthetic
+//! guidance to allow a new demonstration" (Sec. II), and feels the robot's change (the
+//! transition's haptic feedback). A person who let go of the hold after the push and guided the
+//! new pattern while the robot was still stiffer than the hand was dragged along the old path:
+//! on a 4 cm circle grabbed with 40 N, kappa was 0.41 after the 0.3 s push, the robot's
+//! `0.41 k_T = 1000 N/m` against the hand's 800 N/m pulled the tool 1.4 cm off the person's path
+//! toward the old `p_d` with 6-15 N on the hand, eq. (4)'s bracket was about 0 and kappa stayed at
+//! 0.40 for 0.5 s (1.31 s to 0.1, bound 1). Held, the robot pulls against the still hand while
+//! `p_d` runs on along the old pattern: error and force both grow and kappa keeps falling (0.97 s).
+//! The hold needs the firm grip: with the guiding hand's 800 N/m the robot dragged the held tool
+//! 2.7 cm (1.24 s). During the push the hand is the guiding one: a grip then would take back part
+//! of the push (the 60 N grabs 0.24 -> 0.39 s). The grip holds where the push left the tip: held
+//! where it was grabbed, it yanked the tool back 1 cm with 25 N and the wiggle gave eq. (9)'s
+//! period estimate a bogus half swing (Experiment 1's Omega 11.4 rad/s for 0.4 s).
 //! - `pause`: output `pause` true, hands off, for `duration`; must be followed by `resume`.
 //! - `resume`: `pause` false, hands off, for `duration` (default 0: one tick).
 //!
@@ -117,6 +138,8 @@
 //! |---|---|---|---|
 //! | `hand_stiffness` | 800 | N/m | `K_h` |
 //! | `hand_damping` | 40 | N s/m | `D_h` |
+//! | `grip_stiffness` | 3000 | N/m | `K_g`, the grip holding the robot after a grab's push |
+//! | `grip_damping` | 80 | N s/m | `D_g` |
 //! | `force_kp` | 0.3 | 1 | `k_P` of the pressing regulation |
 //! | `force_ki` | 15 | 1/s | `k_I` of the pressing regulation |
 //! | `max_press` | 60 | N | largest pressing force |
@@ -150,6 +173,10 @@ pub struct Hand {
     pub k: f64,
     /// Damping (N s/m).
     pub d: f64,
+    /// Stiffness of the grip that holds the robot during a grab (N/m).
+    pub k_grip: f64,
+    /// Damping of that grip (N s/m).
+    pub d_grip: f64,
     /// Proportional gain of the pressing regulation (1).
     pub kp: f64,
     /// Integral gain of the pressing regulation (1/s).
@@ -219,6 +246,8 @@ struct State {
     settling: bool,
     /// The felt normal force low-passed over `feel_tau` (N).
     f_feel: f64,
+    /// A grab's push is over: the grip holds the tip where the push left it (`p0`).
+    held: bool,
 }
 
 struct Intent {
@@ -227,6 +256,8 @@ struct Intent {
     f_target: f64,
     ramp: f64,
     push: Vector3<f64>,
+    /// The hand grips (a grab): the grip's stiffness and damping instead of the guiding hand's.
+    grip: bool,
 }
 
 struct Eval {
@@ -295,6 +326,7 @@ impl Operator {
             settle_time: 0.0,
             settling: false,
             f_feel: 0.0,
+            held: false,
         };
         let tremor_a = (-std::f64::consts::TAU * tremor_hz * dt).exp();
         let feel_a = lowpass::weight(dt, hand.feel_tau);
@@ -314,8 +346,17 @@ impl Operator {
     /// The state at the start of step `idx` at time `t0` with the tip at `p0`.
     fn begin(&self, prev: &State, idx: usize, t0: f64, p0: Vector3<f64>, s: &Senses) -> State {
         let frame = PlaneFrame::new(&s.normal, &s.point);
-        let mut st =
-            State { step: idx, t0, p0, kappa_time: 0.0, settle_time: 0.0, settling: false, t_move: 0.0, ..*prev };
+        let mut st = State {
+            step: idx,
+            t0,
+            p0,
+            kappa_time: 0.0,
+            settle_time: 0.0,
+            settling: false,
+            t_move: 0.0,
+            held: false,
+            ..*prev
+        };
         match self.steps.get(idx) {
             Some(Step::Approach { demo, speed, .. }) => {
                 if let Some(Step::Demonstrate(d)) = self.steps.get(*demo) {
@@ -359,6 +400,7 @@ impl Operator {
                     f_target: *force,
                     ramp: s,
                     push: Vector3::zeros(),
+                    grip: false,
                 })
             }
             Step::Demonstrate(d) => {
@@ -377,6 +419,7 @@ impl Operator {
                     f_target: d.force + d.force_amplitude * d.pattern.phase(tau).sin(),
                     ramp: b,
                     push: Vector3::zeros(),
+                    grip: false,
                 })
             }
             Step::Grab { force, duration, press, .. } => {
@@ -385,7 +428,8 @@ impl Operator {
                 } else {
                     Vector3::zeros()
                 };
-                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push })
+                // The grip holds after the push (during it the hand pushes, as guiding).
+                Some(Intent { x: st.p0, v: Vector3::zeros(), f_target: *press, ramp: 0.0, push, grip: st.held })
             }
             _ => None,
         }
@@ -415,7 +459,8 @@ impl Operator {
             };
         };
         let h = &self.hand;
-        let spring = (it.x - s.p) * h.k + (it.v - s.v) * h.d;
+        let (k, d) = if it.grip { (h.k_grip, h.d_grip) } else { (h.k, h.d) };
+        let spring = (it.x - s.p) * k + (it.v - s.v) * d;
         let f_n_spring = (n.dot(&spring) + it.ramp * it.f_target).clamp(-h.max_press, h.max_press);
         let f_n =
             if st.engaged { (h.kp * (it.f_target - f_felt) + st.integ).clamp(0.0, h.max_press) } else { f_n_spring };
@@ -468,6 +513,13 @@ impl Operator {
             }
         }
         let tau_next = t + dt - st.t0;
+        if let Some(Step::Grab { duration, .. }) = self.steps.get(st.step) {
+            if !st.held && tau_next >= duration - EPS {
+                // The push ends: the grip holds the tip where it is, not where it was grabbed.
+                st.held = true;
+                st.p0 = s.p + s.v * dt;
+            }
+        }
         let done = match self.steps.get(st.step) {
             None => false,
             Some(Step::Approach { force, duration, .. }) => {
@@ -497,9 +549,11 @@ impl Operator {
                 by_kappa || d.max_duration.is_some_and(|m| tau_next >= m - EPS)
             }
             Some(Step::LetGo { duration, until }) => tau_next >= duration - EPS || t + dt >= until - EPS,
-            Some(Step::Grab { duration, .. }) | Some(Step::Pause { duration }) | Some(Step::Resume { duration }) => {
-                tau_next >= duration - EPS
+            Some(Step::Grab { duration, until_kappa, max_duration, .. }) => {
+                // The push is over and the robot has yielded, or the person gives up waiting.
+                (tau_next >= duration - EPS && s.kappa <= *until_kappa) || tau_next >= max_duration - EPS
             }
+            Some(Step::Pause { duration }) | Some(Step::Resume { duration }) => tau_next >= duration - EPS,
         };
         if done {
             st = self.begin(&st, st.step + 1, t + dt, s.p + s.v * dt, s);
@@ -519,6 +573,11 @@ params! {
         hand_stiffness: f64 = 800.0, "N/m";
         /// Hand damping D_h.
         hand_damping: f64 = 40.0, "N s/m";
+        /// Stiffness of the grip with which the person holds the robot after a grab's push until
+        /// it yields, stiffer than the guiding hand (module docs).
+        grip_stiffness: f64 = 3000.0, "N/m";
+        /// Damping of the grip.
+        grip_damping: f64 = 80.0, "N s/m";
         /// Proportional gain of the person's pressing-force regulation.
         force_kp: f64 = 0.3, "1";
         /// Integral gain of the person's pressing-force regulation.
@@ -553,7 +612,8 @@ params! {
         ///        offset: [u, w] | center: [x, y, z], force: <N>, force_amplitude: 0, blend: <s>,
         ///        until_kappa: <0..1>, hold_time: 1, max_duration: <s>}   (until_kappa or max_duration)
         ///     - {do: let_go, duration: <s>, until: <t s>}
-        ///     - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>}
+        ///     - {do: grab, force: 30, duration: 0.3, direction: [x, y, z], press: <N>,
+        ///        until_kappa: 0.1, max_duration: 3}
         ///     - {do: pause, duration: <s>}                                (followed by resume)
         ///     - {do: resume, duration: 0}
         /// ```
@@ -575,6 +635,8 @@ impl BlockKind for OperatorBlock {
         let hand = Hand {
             k: check::positive("hand_stiffness", p.hand_stiffness)?,
             d: check::non_negative("hand_damping", p.hand_damping)?,
+            k_grip: check::positive("grip_stiffness", p.grip_stiffness)?,
+            d_grip: check::non_negative("grip_damping", p.grip_damping)?,
             kp: check::non_negative("force_kp", p.force_kp)?,
             ki: check::non_negative("force_ki", p.force_ki)?,
             max_press: check::positive("max_press", p.max_press)?,
