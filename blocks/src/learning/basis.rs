@@ -120,13 +120,14 @@ impl PeriodicBasis {
 
     /// Writes `Psi_j(phi)` for every kernel into `psi` (length `N`). A kernel below
     /// `exp(-NEGLIGIBLE)` times the largest one is written as 0 without calling `exp`
-    /// (see [`NEGLIGIBLE`]).
+    /// (see [`NEGLIGIBLE`]). Returns the [`Window`] of kernels outside which every
+    /// `Psi_j` is exactly 0.
     ///
     /// Only the `2 reach + 1` kernels around the centre nearest `phi` are computed (see
     /// [`reach`]); the others are written as 0, which the full computation gives them too,
     /// so the result is the same bit for bit (the largest kernel is among the computed
     /// ones, and the same numbers are compared with the same threshold).
-    pub fn eval(&self, phi: f64, psi: &mut [f64]) {
+    pub fn eval(&self, phi: f64, psi: &mut [f64]) -> Window {
         let n = self.trig.len();
         let window = match self.reach {
             Some(r) if phi.abs() < PHI_WINDOWED => Some(r),
@@ -134,31 +135,32 @@ impl PeriodicBasis {
         };
         let Some(r) = window else {
             self.eval_all(phi, psi);
-            return;
+            return Window::all(n);
         };
         let (sin, cos) = phi.sin_cos();
         psi.fill(0.0);
         let psi = &mut psi[..n];
-        // The nearest centre; the window wraps around the period (an index stepped and
-        // wrapped by hand: no division per kernel).
-        let nearest = (phi * n as f64 / TAU).round().rem_euclid(n as f64) as usize % n;
-        let first = (nearest + n - r) % n;
+        // The nearest centre, from an integer-valued float of magnitude below
+        // `PHI_WINDOWED N / 2 pi` (exact as an integer); the window wraps around the period
+        // in at most two contiguous runs of kernels.
+        let nearest = ((phi * n as f64 / TAU).round() as i64).rem_euclid(n as i64) as usize;
+        let start = if nearest >= r { nearest - r } else { nearest + n - r };
+        let win = Window { start, len: 2 * r + 1 };
         let mut top = f64::NEG_INFINITY;
-        let mut j = first;
-        for _ in 0..=2 * r {
-            let (cos_c, sin_c) = self.trig[j];
-            let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
-            let e = self.h * (cos_diff - 1.0);
-            psi[j] = e;
-            top = top.max(e);
-            j = if j + 1 == n { 0 } else { j + 1 };
+        for run in win.runs(n) {
+            for (p, (cos_c, sin_c)) in psi[run.clone()].iter_mut().zip(&self.trig[run]) {
+                let cos_diff = cos * cos_c + sin * sin_c; // cos(Phi - c_j)
+                let e = self.h * (cos_diff - 1.0);
+                *p = e;
+                top = top.max(e);
+            }
         }
-        let mut j = first;
-        for _ in 0..=2 * r {
-            let e = psi[j];
-            psi[j] = if e >= top - NEGLIGIBLE { e.exp() } else { 0.0 };
-            j = if j + 1 == n { 0 } else { j + 1 };
+        for run in win.runs(n) {
+            for p in &mut psi[run] {
+                *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
+            }
         }
+        win
     }
 
     /// [`Self::eval`] computing every kernel.
@@ -173,6 +175,50 @@ impl PeriodicBasis {
         for p in psi.iter_mut() {
             *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
         }
+    }
+}
+
+/// The kernels `start, start + 1, ...` (`len` of them, wrapping around the period) outside
+/// which a [`PeriodicBasis::eval`] left every activation exactly 0: the sums of eqs. (10)/(16)
+/// and the weight steps of eq. (12) need visit only these (the others add exactly nothing).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    start: usize,
+    len: usize,
+}
+
+impl Window {
+    /// All `n` kernels.
+    pub fn all(n: usize) -> Self {
+        Self { start: 0, len: n }
+    }
+
+    /// The window's kernels of a basis of `n` as two runs of ascending indices, the first
+    /// run's before the second's (so `j` ascends over both): `[start, start + len)` and an
+    /// empty one, or, wrapped, `[0, start + len - n)` and `[start, n)`.
+    pub fn runs(self, n: usize) -> [std::ops::Range<usize>; 2] {
+        let end = self.start + self.len.min(n);
+        if end <= n {
+            [self.start..end, n..n]
+        } else {
+            [0..end - n, self.start..n]
+        }
+    }
+
+    /// The kernels of a basis of `n` outside the window, as two runs of ascending indices
+    /// (either may be empty).
+    pub fn outside(self, n: usize) -> [std::ops::Range<usize>; 2] {
+        let end = self.start + self.len.min(n);
+        if end <= n {
+            [0..self.start, end..n]
+        } else {
+            [end - n..self.start, n..n]
+        }
+    }
+
+    /// True if kernel `j` lies in the window of a basis of `n`.
+    pub fn contains(self, j: usize, n: usize) -> bool {
+        (j + n - self.start) % n < self.len
     }
 }
 
@@ -222,13 +268,15 @@ pub struct CachedBasis {
     basis: PeriodicBasis,
     phi: Option<f64>,
     psi: Vec<f64>,
+    /// The kernels outside which `psi` is 0.
+    win: Window,
 }
 
 impl CachedBasis {
     /// Caches `basis`'s activations.
     pub fn new(basis: PeriodicBasis) -> Self {
         let n = basis.len();
-        Self { basis, phi: None, psi: vec![0.0; n] }
+        Self { basis, phi: None, psi: vec![0.0; n], win: Window::all(n) }
     }
 
     /// The basis.
@@ -238,11 +286,49 @@ impl CachedBasis {
 
     /// `Psi_j(phi)` for every kernel.
     pub fn eval(&mut self, phi: f64) -> &[f64] {
+        self.activations(phi).0
+    }
+
+    /// `Psi_j(phi)` for every kernel and the [`Window`] outside which they are 0.
+    pub fn activations(&mut self, phi: f64) -> (&[f64], Window) {
         if self.phi != Some(phi) {
-            self.basis.eval(phi, &mut self.psi);
+            self.win = self.basis.eval(phi, &mut self.psi);
             self.phi = Some(phi);
         }
-        &self.psi
+        (&self.psi, self.win)
+    }
+}
+
+/// [`normalized_mix`] visiting only the kernels of `win` (every `Psi_j` outside it is 0),
+/// bit for bit its result: the same kernels added in the same order (`j` ascending over the
+/// window's two runs).
+pub fn normalized_mix_in(psi: &[f64], win: Window, w: &[f64], out: &mut [f64]) {
+    let n = psi.len();
+    if out.len() != 3 || w.len() < 3 * n {
+        normalized_mix(psi, w, out);
+        return;
+    }
+    let (w0, rest) = w.split_at(n);
+    let (w1, w2) = rest.split_at(n);
+    let mut sum = -0.0;
+    let mut acc = [-0.0f64; 3];
+    for run in win.runs(n) {
+        let ws = w0[run.clone()].iter().zip(&w1[run.clone()]).zip(&w2[run.clone()]);
+        for (&p, ((a, b), c)) in psi[run].iter().zip(ws) {
+            if p != 0.0 {
+                sum += p;
+                acc[0] += a * p;
+                acc[1] += b * p;
+                acc[2] += c * p;
+            }
+        }
+    }
+    if sum > f64::MIN_POSITIVE {
+        for (o, a) in out.iter_mut().zip(&acc) {
+            *o = a / sum;
+        }
+    } else {
+        normalized_mix(psi, w, out); // every kernel underflowed: its fallback
     }
 }
 
@@ -357,17 +443,55 @@ impl KernelRls {
     /// `P_j`, then eq. (12) with the gated error (14)/(17). With `gate == 0` the
     /// weights are left untouched.
     pub fn update(&mut self, psi: &[f64], target: &[f64], gate: f64) {
-        let n = self.n;
-        for (j, (pj, &psi_j)) in self.p.iter_mut().zip(psi).enumerate() {
-            // eq. (13), as P / (lambda + Psi P), clamped against wind-up.
-            *pj = (*pj / (self.lambda + psi_j * *pj)).min(self.p_max);
-            // A kernel with Psi_j == 0 would add exactly zero to its weights.
-            if gate > 0.0 && psi_j != 0.0 {
-                let k = psi_j * *pj * gate;
-                for (i, t) in target.iter().enumerate() {
-                    let w = &mut self.w[i * n + j];
-                    // eqs. (12), (14)/(17)
-                    *w += k * (t - *w);
+        self.update_in(psi, Window::all(self.n), target, gate);
+    }
+
+    /// [`Self::update`] with every `Psi_j` outside `win` 0, bit for bit its result: eq. (13)
+    /// for every kernel in one pass (no branch: a kernel's `P_j` and weights depend on no
+    /// other kernel's), then eq. (12) for the window's kernels only (a kernel with
+    /// `Psi_j == 0` adds exactly zero to its weights).
+    pub fn update_in(&mut self, psi: &[f64], win: Window, target: &[f64], gate: f64) {
+        let (n, lambda, p_max) = (self.n, self.lambda, self.p_max);
+        let psi = &psi[..n];
+        for (pj, &psi_j) in self.p.iter_mut().zip(psi) {
+            // eq. (13), as P / (lambda + Psi P), clamped against wind-up: `min(p_max)` written
+            // as the comparison it is for these (never NaN: p_max for a NaN too), which the
+            // compiler turns into packed divisions and minima (several kernels at once).
+            let q = *pj / (lambda + psi_j * *pj);
+            *pj = if q < p_max { q } else { p_max };
+        }
+        if !(gate > 0.0) {
+            return;
+        }
+        if let [t0, t1, t2] = *target {
+            // The DMP's and the force profile's three axes: the rows split once (no index
+            // arithmetic or bounds check per kernel), the same operations as below.
+            let (w0, rest) = self.w.split_at_mut(n);
+            let (w1, w2) = rest.split_at_mut(n);
+            for run in win.runs(n) {
+                let ws = w0[run.clone()].iter_mut().zip(&mut w1[run.clone()]).zip(&mut w2[run.clone()]);
+                for ((&psi_j, &pj), ((a, b), c)) in psi[run.clone()].iter().zip(&self.p[run]).zip(ws) {
+                    if psi_j != 0.0 {
+                        let k = psi_j * pj * gate;
+                        // eqs. (12), (14)/(17)
+                        *a += k * (t0 - *a);
+                        *b += k * (t1 - *b);
+                        *c += k * (t2 - *c);
+                    }
+                }
+            }
+            return;
+        }
+        for run in win.runs(n) {
+            for j in run {
+                let psi_j = psi[j];
+                if psi_j != 0.0 {
+                    let k = psi_j * self.p[j] * gate;
+                    for (i, t) in target.iter().enumerate() {
+                        let w = &mut self.w[i * n + j];
+                        // eqs. (12), (14)/(17)
+                        *w += k * (t - *w);
+                    }
                 }
             }
         }
@@ -547,6 +671,60 @@ mod tests {
                 dense_mix(&psi, &w, &mut dense);
                 for (f, d) in fast.iter().zip(&dense) {
                     assert_eq!(f.to_bits(), d.to_bits(), "dim {dim}, k {k}");
+                }
+            }
+        }
+    }
+
+    /// The former [`KernelRls::update`]: eq. (13) and eq. (12) for each kernel in turn, every
+    /// kernel visited.
+    fn dense_update(rls: &mut KernelRls, psi: &[f64], target: &[f64], gate: f64) {
+        let n = rls.n;
+        for (j, (pj, &psi_j)) in rls.p.iter_mut().zip(psi).enumerate() {
+            *pj = (*pj / (rls.lambda + psi_j * *pj)).min(rls.p_max);
+            if gate > 0.0 && psi_j != 0.0 {
+                let k = psi_j * *pj * gate;
+                for (i, t) in target.iter().enumerate() {
+                    let w = &mut rls.w[i * n + j];
+                    *w += k * (t - *w);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_window_holds_every_nonzero_kernel_and_its_sums_and_steps_are_the_dense_ones() {
+        for (n, h) in [(30, 300.0), (30, 150.0), (10, 25.0), (30, 5.0)] {
+            let b = PeriodicBasis::new(n, h);
+            let mut psi = vec![0.0; n];
+            for dim in [3, 2] {
+                let (mut fast, mut dense) = (KernelRls::new(dim, n, 0.999, 1.0), KernelRls::new(dim, n, 0.999, 1.0));
+                for k in 0..5000 {
+                    let phi = match k % 3 {
+                        0 => k as f64 * 0.0173 - 3.0,
+                        1 => b.centers()[k % n],
+                        _ => TAU - 1e-12 * k as f64,
+                    };
+                    let win = b.eval(phi, &mut psi);
+                    // Every kernel outside the window is exactly 0, the runs and the outside
+                    // partition the kernels, each run ascending.
+                    let mut seen = vec![0; n];
+                    for run in win.runs(n).into_iter().chain(win.outside(n)) {
+                        run.for_each(|j| seen[j] += 1);
+                    }
+                    assert!(seen.iter().all(|c| *c == 1), "n {n}, phi {phi}: {seen:?}");
+                    for (j, p) in psi.iter().enumerate() {
+                        assert!(win.contains(j, n) || *p == 0.0, "n {n}, phi {phi}, kernel {j}");
+                    }
+                    let target: Vec<f64> = (0..dim).map(|i| (k as f64 * 0.37 + i as f64).sin()).collect();
+                    let gate = [1.0, 0.3, 0.0][k % 3];
+                    fast.update_in(&psi, win, &target, gate);
+                    dense_update(&mut dense, &psi, &target, gate);
+                    assert_eq!(fast, dense, "n {n}, dim {dim}, k {k}");
+                    let (mut a, mut d) = ([0.0; 3], [0.0; 3]);
+                    normalized_mix_in(&psi, win, fast.weights(), &mut a[..dim]);
+                    dense_mix(&psi, dense.weights(), &mut d[..dim]);
+                    assert_eq!(a.map(f64::to_bits), d.map(f64::to_bits), "n {n}, dim {dim}, k {k}");
                 }
             }
         }

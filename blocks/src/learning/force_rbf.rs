@@ -35,7 +35,7 @@
 //! | `lambda` | 0.999 (paper) | 1 | RLS forgetting factor, per tick |
 //! | `rls_p0` | 1 | 1 | initial and maximal inverse covariance |
 
-use super::basis::{CachedBasis, KernelRls, PeriodicBasis};
+use super::basis::{normalized_mix_in, CachedBasis, KernelRls, PeriodicBasis};
 use pa_graph_engine::limits;
 use pa_graph_engine::{
     check, params, Block, BlockKind, BuildCtx, InputPort, Inputs, OutputPort, Outputs, ParamError, PortType, Tick,
@@ -56,9 +56,9 @@ impl ForceRbf {
 
     /// The learned force `F_d` at phase `phi`, eq. (16) before rotation.
     pub fn force(&mut self, phi: f64) -> [f64; 3] {
-        let psi = self.basis.eval(phi);
+        let (psi, win) = self.basis.activations(phi);
         let mut f = [0.0; 3];
-        self.rls.predict(psi, &mut f);
+        normalized_mix_in(psi, win, self.rls.weights(), &mut f); // the RLS's prediction
         f
     }
 
@@ -69,8 +69,8 @@ impl ForceRbf {
             return;
         }
         let target = [-f_c[0], -f_c[1], -f_c[2]];
-        let psi = self.basis.eval(phi);
-        self.rls.update(psi, &target, 1.0 - kappa.clamp(0.0, 1.0));
+        let (psi, win) = self.basis.activations(phi);
+        self.rls.update_in(psi, win, &target, 1.0 - kappa.clamp(0.0, 1.0));
     }
 
     /// The weights `w^f` (axis-major, `w[i * N + j]`).

@@ -162,7 +162,7 @@
 //! | `replay` | 0.01 | 1 | phase slip over a period, in periods, above which the period is learned again (0: never) |
 //! | `replay_period_max` | 8 | s | longest period the replay keeps samples of |
 
-use super::basis::{normalized_mix, CachedBasis, KernelRls, PeriodicBasis};
+use super::basis::{normalized_mix, normalized_mix_in, CachedBasis, KernelRls, PeriodicBasis};
 use super::dmp_history::{LearnHistory, LearnSample};
 use super::savgol::SavitzkyGolay;
 use pa_graph_engine::limits;
@@ -251,9 +251,9 @@ pub struct PeriodicDmp {
 
 /// Derivative of the DMP state, eqs. (10)-(11) and the canonical system.
 fn deriv(cfg: &DmpConfig, basis: &mut CachedBasis, w: &[f64], omega: f64, g: &[f64], x: &State) -> State {
-    let psi = basis.eval(x[0]);
+    let (psi, win) = basis.activations(x[0]);
     let mut f = [0.0; 3];
-    normalized_mix(psi, w, &mut f);
+    normalized_mix_in(psi, win, w, &mut f);
     let mut dx = [0.0; 7];
     dx[0] = omega;
     for i in 0..3 {
@@ -365,16 +365,26 @@ impl PeriodicDmp {
                 replayed = self.replay_if_slipped(omega_c, g);
             }
         }
-        let psi = self.learn_basis.eval(phi_c);
-        self.rls.update(psi, &f_s, gate); // eqs. (12)-(14)
+        let (psi, win) = self.learn_basis.activations(phi_c);
+        self.rls.update_in(psi, win, &f_s, gate); // eqs. (12)-(14)
         if self.cfg.complete_visits && gate > 0.0 {
             // Publish the kernels the learning step is not visiting (module docs); after a
-            // replay all of them (the old visits were learned at the slipped phase).
+            // replay all of them (the old visits were learned at the slipped phase). Outside
+            // the window every activation is 0, below the edge: those rows are copied whole.
             let (n, w) = (self.cfg.n, self.rls.weights());
-            for (j, &psi_j) in psi.iter().enumerate() {
-                if replayed || psi_j < VISIT_EDGE {
-                    for i in 0..3 {
-                        self.shown[i * n + j] = w[i * n + j];
+            if replayed {
+                self.shown.copy_from_slice(w);
+            } else {
+                for (shown, w) in self.shown.chunks_exact_mut(n).zip(w.chunks_exact(n)) {
+                    for run in win.outside(n) {
+                        shown[run.clone()].copy_from_slice(&w[run]);
+                    }
+                    for run in win.runs(n) {
+                        for j in run {
+                            if psi[j] < VISIT_EDGE {
+                                shown[j] = w[j];
+                            }
+                        }
                     }
                 }
             }
@@ -404,8 +414,8 @@ impl PeriodicDmp {
         for age in (1..ticks).rev() {
             let s = *self.hist.get(age);
             let f_s = if s.gate > 0.0 { target(&self.cfg, &s.pva, g, omega) } else { [0.0; 3] };
-            let psi = self.learn_basis.eval(s.theta.rem_euclid(TAU));
-            self.rls.update(psi, &f_s, s.gate); // eqs. (12)-(14)
+            let (psi, win) = self.learn_basis.activations(s.theta.rem_euclid(TAU));
+            self.rls.update_in(psi, win, &f_s, s.gate); // eqs. (12)-(14)
         }
         self.replays += 1;
         true
