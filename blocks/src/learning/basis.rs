@@ -157,7 +157,7 @@ impl PeriodicBasis {
         }
         for run in win.runs(n) {
             for p in &mut psi[run] {
-                *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
+                *p = if *p >= top - NEGLIGIBLE { exp_out_of_line(*p) } else { 0.0 };
             }
         }
         win
@@ -176,6 +176,15 @@ impl PeriodicBasis {
             *p = if *p >= top - NEGLIGIBLE { p.exp() } else { 0.0 };
         }
     }
+}
+
+/// `e.exp()`, called out of line: inlined, the compiler evaluated `exp` on two kernels at once
+/// and kept the results of those above the cut, i.e. it called `exp` for the kernels it
+/// cuts too (an unconditional call per kernel of the window: 8.6 per evaluation where 6-7
+/// are kept). The value is the same call's.
+#[inline(never)]
+fn exp_out_of_line(e: f64) -> f64 {
+    e.exp()
 }
 
 /// The kernels `start, start + 1, ...` (`len` of them, wrapping around the period) outside
