@@ -180,8 +180,8 @@ impl PeriodicBasis {
 
 /// `e.exp()`, called out of line: inlined, the compiler evaluated `exp` on two kernels at once
 /// and kept the results of those above the cut, i.e. it called `exp` for the kernels it
-/// cuts too (an unconditional call per kernel of the window: 8.6 per evaluation where 6-7
-/// are kept). The value is the same call's.
+/// cuts too (`wipe.yaml`, `h = 150`: 8.6 calls per evaluation, 7.7 kept). The value is the
+/// same call's.
 #[inline(never)]
 fn exp_out_of_line(e: f64) -> f64 {
     e.exp()
