@@ -77,6 +77,11 @@ blocks:
     # (a grab) by each axis's period from its extrema while the oscillators relock (README:
     # deviations; reseed: false is frequency_extractor bit for bit)
     kind: reseeded_frequency
+    # eq. (9)'s variance threshold p0 = 1e-5 m^2 (a 3.2 mm standard deviation; the paper's 1e-4,
+    # 1 cm, is the variance of the envelope's smallest, 3 cm pattern itself, whose axes then sat
+    # on the sigmoid's slope and eq. (9) flipped to a figure-8's double-frequency axis: README,
+    # deviations), a_s = 10 / p0 as the block's default is to its p0
+    params: {p0: 1.0e-5, a_s: 1.0e+6}
     inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: supervisor.hold}
   centre:                             # the DMP's anchor g: the oscillators' DC terms in the base frame
     kind: afo_bank

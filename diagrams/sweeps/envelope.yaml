@@ -298,6 +298,48 @@ groups:
       - "surface.schedule=[]"   # wipe.yaml turns the surface at 82 s (its pause); no pause here
       - "operator.script=[{do: approach}, {do: demonstrate, {circle}, force: 10.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: {G}}, {do: demonstrate, pattern: {P}, size: {S}, period: {T2}, force: 10.0, {until}}, {alone}]"
 
+  # --- small: the envelope's smallest patterns (3 cm) at its slowest periods, whose axes' variance
+  # is about the paper's eq. (9) threshold p0 = 1e-4 m^2 itself (found by a corner sweep: a 3 x 3 cm
+  # figure-8 at 5 s froze Omega 22 % off, at 6 s 229 %, eq. (9) flipping to the y axis' double
+  # frequency; README: deviations) ---
+  - class: small
+    name: "small_{tag}"
+    period: "{T}"
+    duration: 70.0
+    criteria: [first_demo, posture]
+    cases:
+      - {tag: figure8_3x3cm_T4, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.03]", T: 4.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_3x3cm_T5, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.03]", T: 5.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_3x3cm_T6, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.03]", T: 6.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_3x2.4cm_T6, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.024]", T: 6.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: window_x_figure8_3x3cm_T5, n: "[1, 0, 0]", pt: "[0.70, 0.0, 0.45]", P: figure8, S: "[0.03, 0.03]", T: 5.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: tilt_x20_figure8_3x3cm_T6, n: "[0, 0.34202, -0.93969]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.03]", T: 6.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: figure8_3x3cm_T5_noise_seed3, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: figure8, S: "[0.03, 0.03]", T: 5.0, F: 8.0, ft: 0.5, tr: 1.0, seed: 3}
+      - {tag: circle3cm_T6, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: circle, S: "0.03", T: 6.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+      - {tag: ellipse3x2cm_T6, n: "[0, 0, -1]", pt: "[0.55, 0.0, 0.30]", P: ellipse, S: "[0.03, 0.02]", T: 6.0, F: 8.0, ft: 0.0, tr: 0.0, seed: 1}
+    set:
+      - "surface.normal={n}"
+      - "surface.point={pt}"
+      - "ft.noise_std={ft}"
+      - "ft.seed={seed}"
+      - "operator.tremor_std={tr}"
+      - "operator.seed={seed}"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: {F}, {until}}, {alone}]"
+  # a hard grab (60 N) from them, then Experiment 1's 8 x 6 cm figure-8 at 3 s
+  - class: small
+    name: "small_grab60_{tag}"
+    period: "{T}"
+    period2: "3.0"
+    duration: 100.0
+    criteria: [grab, posture]
+    cases:
+      - {tag: figure8_3x2.4cm_T6, P: figure8, S: "[0.03, 0.024]", T: 6.0}
+      - {tag: circle3cm_T6, P: circle, S: "0.03", T: 6.0}
+      - {tag: figure8_3x2.4cm_T2, P: figure8, S: "[0.03, 0.024]", T: 2.0}
+    set:
+      - "surface.schedule=[]"
+      - "operator.script=[{do: approach}, {do: demonstrate, pattern: {P}, size: {S}, period: {T}, force: 8.0, {until}}, {do: let_go, duration: 6.0}, {do: grab, force: 60}, {do: demonstrate, pattern: figure8, size: [0.08, 0.06], period: 3.0, force: 8.0, {until}}, {alone}]"
+
   # --- crossed: the factors above two or three at a time, at values none of the groups above
   # uses (other seeds, sizes, periods, forces, axes), so that a fix that only holds where it was
   # measured shows here ---
