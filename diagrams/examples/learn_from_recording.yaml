@@ -55,6 +55,7 @@ blocks:
     inputs: {p: plane.p_s, kappa: kappa.kappa, hold: hold.y}
   frequency:                          # eq. (9), Omega corrected after a grab (as fig2.yaml)
     kind: reseeded_frequency
+    params: {p0: 1.0e-5, a_s: 1.0e+6}   # as fig2.yaml (README: deviations, eq. (9)'s p0)
     inputs: {p: plane.p_s, omega: oscillators.omega, kappa: kappa.kappa, hold: hold.y}
   centre:                             # the DMP's anchor g in the base frame (as fig2.yaml)
     kind: afo_bank
