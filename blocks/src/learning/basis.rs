@@ -469,7 +469,7 @@ impl KernelRls {
             let q = *pj / (lambda + psi_j * *pj);
             *pj = if q < p_max { q } else { p_max };
         }
-        if !(gate > 0.0) {
+        if gate.is_nan() || gate <= 0.0 {
             return;
         }
         if let [t0, t1, t2] = *target {
