@@ -308,20 +308,16 @@ impl CachedBasis {
     }
 }
 
-/// [`normalized_mix`] visiting only the kernels of `win` (every `Psi_j` outside it is 0),
-/// bit for bit its result: the same kernels added in the same order (`j` ascending over the
-/// window's two runs).
-pub fn normalized_mix_in(psi: &[f64], win: Window, w: &[f64], out: &mut [f64]) {
+/// The three axes' sums of eqs. (10)/(16) over the kernels of `runs` (`j` ascending):
+/// `(sum_j Psi_j, [sum_j w_ij Psi_j])`, the kernels with `Psi_j == 0` skipped. The rows of
+/// the axis-major `w` are split once (no index arithmetic or bounds check per kernel).
+fn mix3(psi: &[f64], w: &[f64], runs: [std::ops::Range<usize>; 2]) -> (f64, [f64; 3]) {
     let n = psi.len();
-    if out.len() != 3 || w.len() < 3 * n {
-        normalized_mix(psi, w, out);
-        return;
-    }
     let (w0, rest) = w.split_at(n);
     let (w1, w2) = rest.split_at(n);
     let mut sum = -0.0;
     let mut acc = [-0.0f64; 3];
-    for run in win.runs(n) {
+    for run in runs {
         let ws = w0[run.clone()].iter().zip(&w1[run.clone()]).zip(&w2[run.clone()]);
         for (&p, ((a, b), c)) in psi[run].iter().zip(ws) {
             if p != 0.0 {
@@ -332,6 +328,19 @@ pub fn normalized_mix_in(psi: &[f64], win: Window, w: &[f64], out: &mut [f64]) {
             }
         }
     }
+    (sum, acc)
+}
+
+/// [`normalized_mix`] visiting only the kernels of `win` (every `Psi_j` outside it is 0),
+/// bit for bit its result: the same kernels added in the same order (`j` ascending over the
+/// window's two runs).
+pub fn normalized_mix_in(psi: &[f64], win: Window, w: &[f64], out: &mut [f64]) {
+    let n = psi.len();
+    if out.len() != 3 || w.len() < 3 * n {
+        normalized_mix(psi, w, out);
+        return;
+    }
+    let (sum, acc) = mix3(psi, w, win.runs(n));
     if sum > f64::MIN_POSITIVE {
         for (o, a) in out.iter_mut().zip(&acc) {
             *o = a / sum;
@@ -356,20 +365,10 @@ pub fn normalized_mix(psi: &[f64], w: &[f64], out: &mut [f64]) {
     let dim = out.len();
     let mut sum = -0.0;
     if dim == 3 && w.len() >= 3 * n {
-        // The DMP's and the force profile's three axes: the rows split once (no index
-        // arithmetic or bounds check per kernel), the same additions in the same order as
-        // the general branch below.
-        let (w0, rest) = w.split_at(n);
-        let (w1, w2) = rest.split_at(n);
-        let mut acc = [-0.0f64; 3];
-        for (((&p, a), b), c) in psi.iter().zip(w0).zip(w1).zip(&w2[..n]) {
-            if p != 0.0 {
-                sum += p;
-                acc[0] += a * p;
-                acc[1] += b * p;
-                acc[2] += c * p;
-            }
-        }
+        // The DMP's and the force profile's three axes: the same additions in the same
+        // order as the general branch below.
+        let acc;
+        (sum, acc) = mix3(psi, w, Window::all(n).runs(n));
         if sum > f64::MIN_POSITIVE {
             for (o, a) in out.iter_mut().zip(&acc) {
                 *o = a / sum;
