@@ -107,7 +107,7 @@ blocks:
     kind: task_supervisor
     # slide_speed: a touching re-approach slides along the surface at 2 cm/s while contact is
     # confirmed, so n_c(0) is the force without its friction along a well-defined velocity
-    # (normal.slide_speed; friction 0.6: 5.96 -> 0.22 deg 1 s after the re-contact)
+    # (normal.slip_speed; friction 0.6: 5.96 -> 0.22 deg 1 s after the re-contact)
     params: {lift: 0.10, approach_force: 5.0, learn_in_contact: true, slide_speed: 0.02}   # re-approach pressing at least 5 N (> normal.contact_on, 1 N); learning from the first contact on (README: deviations)
     inputs: {pause: in.pause, contact: normal.contact, p: robot.p, n_c: normal.n_c, p_d: rotation.p_d, v_d: rotation.v_d, F_d: rotation.F_d, F_c: ft.F_c}
   controller:

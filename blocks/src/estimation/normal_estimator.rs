@@ -83,7 +83,7 @@
 //! `contact_on = 1 N`, `contact_off = 0.5 N` (not in the paper: between the low-passed
 //! noise floor, about 0.1 N at 0.5 N of F/T noise per axis, and the smallest demonstrated
 //! force, 2 N; README: deviations), `debounce = 0.01 s`,
-//! `n_init = [0, 0, -1]`, `slide_speed` `v_s = 1 mm/s` (ten times a re-contact's
+//! `n_init = [0, 0, -1]`, `slip_speed` `v_s = 1 mm/s` (ten times a re-contact's
 //! pressing-in speed, about 0.1 mm/s, whose direction is the normal's; a twentieth of the
 //! re-approach's slide).
 
@@ -113,13 +113,13 @@ pub struct NormalEstimatorConfig {
     pub force_tau: f64,
     /// `v_s`: the sliding speed above which the friction is taken out of the initial normal
     /// ([`without_friction`]; m/s, > 0).
-    pub slide_speed: f64,
+    pub slip_speed: f64,
 }
 
 /// The default `v_s` of [`without_friction`] (m/s): ten times the tool's pressing-in speed
 /// on a re-contact (about 0.1 mm/s, along the normal: taking the force out along it would
 /// tilt the estimate), a twentieth of the re-approach's slide (2 cm/s).
-pub const SLIDE_SPEED: f64 = 1e-3;
+pub const SLIP_SPEED: f64 = 1e-3;
 
 /// `f` without its component along the tool's velocity `v`, weighted by how surely the tool
 /// slides: `f - v (f . v) / (|v|^2 + v_s^2)`. Coulomb friction, regularised or not, acts
@@ -227,7 +227,7 @@ impl NormalEstimator {
         // The force is summed without its friction (along the sliding velocity): a tool
         // sliding on touching felt F_c tilted by up to atan(mu) (issue #9, friction 0.6).
         if self.pending > 0.5 * (self.cfg.debounce - dt) {
-            self.f_sum += without_friction(f_c, v, self.cfg.slide_speed);
+            self.f_sum += without_friction(f_c, v, self.cfg.slip_speed);
         }
         if self.pending < self.cfg.debounce - 0.5 * dt {
             return;
@@ -343,7 +343,7 @@ params! {
         n_init: [f64; 3] = [0.0, 0.0, -1.0], "1";
         /// Sliding speed v_s above which the initial normal is the force without its
         /// component along the velocity (the friction); at rest the force as it is (> 0).
-        slide_speed: f64 = SLIDE_SPEED, "m/s";
+        slip_speed: f64 = SLIP_SPEED, "m/s";
     }
 }
 
@@ -380,7 +380,7 @@ impl BlockKind for NormalEstimatorBlock {
         }
         check::non_negative("debounce", p.debounce)?;
         check::non_negative("force_tau", p.force_tau)?;
-        check::positive("slide_speed", p.slide_speed)?;
+        check::positive("slip_speed", p.slip_speed)?;
         check::all_finite("n_init", &p.n_init)?;
         let n_init = Vector3::from(p.n_init);
         if n_init.norm() < 1e-9 {
@@ -395,7 +395,7 @@ impl BlockKind for NormalEstimatorBlock {
                 debounce: p.debounce,
                 n_init,
                 force_tau: p.force_tau,
-                slide_speed: p.slide_speed,
+                slip_speed: p.slip_speed,
             }),
         })
     }
@@ -728,7 +728,7 @@ mod tests {
             debounce: 0.0,
             force_tau: 0.0,
             n_init: Vector3::from(cfg.n_init),
-            slide_speed: cfg.slide_speed,
+            slip_speed: cfg.slip_speed,
         });
         let f = Vector3::new(0.0, 0.0, PRESS);
         for k in 0..2000 {
@@ -763,7 +763,7 @@ mod tests {
             debounce: p.debounce,
             force_tau: p.force_tau,
             n_init: n * theta0.cos() + t1 * theta0.sin(),
-            slide_speed: p.slide_speed,
+            slip_speed: p.slip_speed,
         };
         let mut core = NormalEstimator::new(cfg);
         core.l_n = (Matrix3::identity() - n * n.transpose()) * lambda0;
@@ -793,7 +793,7 @@ mod tests {
                 debounce: 0.0,
                 force_tau: 0.0,
                 n_init: n_start,
-                slide_speed: p.slide_speed,
+                slip_speed: p.slip_speed,
             });
             core.step(&Vector3::zeros(), &(-PRESS * n_start), 0.0, dt);
             let steps = (1.0 / dt).round() as usize;
@@ -896,10 +896,10 @@ mod tests {
     #[test]
     fn without_friction_keeps_a_static_force_and_the_normal_of_a_sliding_one() {
         let f = Vector3::new(1.0, -2.0, 9.0);
-        assert_eq!(without_friction(&f, &Vector3::zeros(), SLIDE_SPEED), f);
-        assert_eq!(without_friction(&f, &Vector3::new(f64::NAN, 0.0, 0.0), SLIDE_SPEED), f);
+        assert_eq!(without_friction(&f, &Vector3::zeros(), SLIP_SPEED), f);
+        assert_eq!(without_friction(&f, &Vector3::new(f64::NAN, 0.0, 0.0), SLIP_SPEED), f);
         // Sliding along x at 100 v_s: 1e-4 of the x component left, the rest untouched.
-        let g = without_friction(&f, &Vector3::new(0.1, 0.0, 0.0), SLIDE_SPEED);
+        let g = without_friction(&f, &Vector3::new(0.1, 0.0, 0.0), SLIP_SPEED);
         assert!((g - Vector3::new(1e-4, -2.0, 9.0)).norm() < 1e-6, "{g}");
     }
 
@@ -925,7 +925,7 @@ mod tests {
             ("contact_off", NormalEstimatorParams { contact_off: 3.0, ..Default::default() }),
             ("debounce", NormalEstimatorParams { debounce: -1.0, ..Default::default() }),
             ("n_init", NormalEstimatorParams { n_init: [0.0; 3], ..Default::default() }),
-            ("slide_speed", NormalEstimatorParams { slide_speed: 0.0, ..Default::default() }),
+            ("slip_speed", NormalEstimatorParams { slip_speed: 0.0, ..Default::default() }),
         ];
         for (name, p) in bad {
             let e = NormalEstimatorBlock::build(p, &ctx).err().expect(name);

@@ -150,7 +150,7 @@ impl BlockKind for PlaneFitNormalBlock {
             debounce: p.debounce,
             force_tau: p.force_tau,
             n_init: n,
-            slide_speed: super::normal_estimator::SLIDE_SPEED,
+            slip_speed: super::normal_estimator::SLIP_SPEED,
         });
         Ok(Self {
             contact,
